@@ -1,0 +1,15 @@
+# libdem: standalone periodic 2D DEM of cohesive-frictional disks (no libfem, no libcouple).
+add_library(femdem_dem
+  src/cell_control.cpp
+  src/measures.cpp
+  src/neighbour_list.cpp
+  src/preparation.cpp
+  src/rev.cpp
+  src/rev_config.cpp
+  src/rev_io.cpp
+)
+add_library(femdem::dem ALIAS femdem_dem)
+target_include_directories(femdem_dem PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>)
+target_link_libraries(femdem_dem PUBLIC Eigen3::Eigen PRIVATE femdem_hdf5 yaml-cpp)
+set_target_properties(femdem_dem PROPERTIES POSITION_INDEPENDENT_CODE ON)

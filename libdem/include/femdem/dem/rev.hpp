@@ -1,0 +1,78 @@
+#pragma once
+// One periodic REV under way: its state plus the workspace of a time step (forces, stress).
+//
+// Time integration: leapfrog. A step computes contact forces at positions s^n with the
+// half-step velocities v^{n-1/2} (so the tangential increment belongs to the drift that just
+// happened), picks the cell velocity gradient L^{n+1/2} (imposed, servo or F path), kicks the
+// velocities, then moves the cell with the Cayley map of L dt (exact for a rigid spin) and the
+// grains with s += dt h_mid^-1 v. Particle velocities are fluctuations about the affine field L x.
+#include <Eigen/Dense>
+#include <cstdint>
+
+#include "femdem/dem/cell_control.hpp"
+#include "femdem/dem/rev_state.hpp"
+
+namespace femdem::dem {
+
+class Rev {
+ public:
+  explicit Rev(RevState state);
+
+  const RevState& state() const { return state_; }
+  // Replace the whole state (restore a converged state, load a checkpoint).
+  void set_state(const RevState& state);
+  void set_material(const ContactMaterial& material);
+
+  // Mixed strain/stress control for `steps` time steps.
+  void advance(const CellControl& control, std::uint64_t steps);
+  // Deformation-gradient control: F goes linearly from its current value to `target` in
+  // `duration` (REV time units; at least one step), h = F h_reference remap at every step.
+  void deform_to(const Eigen::Matrix2d& target, double duration);
+  // Hold the cell fixed and let the grains relax until the unbalanced-force ratio and the
+  // kinetic/elastic energy ratio are below the given tolerances. Returns the steps taken.
+  std::uint64_t relax(double unbalanced_tolerance, double kinetic_tolerance,
+                      std::uint64_t max_steps);
+
+  // Love-Weber contact stress (tension positive, REV units) from the last force evaluation.
+  const Eigen::Matrix2d& contact_stress() const { return contact_stress_; }
+  // Mean |resultant force| on the grains over the mean contact force magnitude, last evaluation.
+  double unbalanced_force_ratio() const;
+  double kinetic_energy() const;
+  // Elastic spring energy plus the cohesion potential -f_c delta of the cemented contacts.
+  double potential_energy() const;
+  // Spring energy alone (normal and tangential), the scale of the kinetic-energy ratio.
+  double elastic_energy() const;
+  double cell_area() const { return std::abs(state_.h.determinant()); }
+  // Forces are those at the current positions (evaluated on construction and after each step).
+  const Eigen::VectorXd& force_x() const { return force_x_; }
+  const Eigen::VectorXd& force_y() const { return force_y_; }
+
+  // Move the energy ledger's origin here (work and dissipations to zero).
+  void reset_energy_ledger();
+  // Work on the cell minus (kinetic + potential change + dissipations + breakage), since the
+  // ledger's origin, relative to the largest of those terms.
+  double energy_balance_error() const;
+
+  // Recompute forces for the present positions without moving (after editing the state).
+  void evaluate_forces();
+
+ private:
+  void compute_forces();
+  void update_cell_and_grains(const Eigen::Matrix2d& next_velocity_gradient,
+                              const Eigen::Matrix2d* next_h);
+  Eigen::Matrix2d servo_velocity_gradient(const CellControl& control);
+  void maybe_rebuild_neighbours();
+  void maybe_reduce_lattice();
+  double contact_energy(bool with_cohesion) const;
+
+  RevState state_;
+  Eigen::VectorXd force_x_, force_y_, torque_;
+  Eigen::Matrix2d contact_stress_ = Eigen::Matrix2d::Zero();
+  double contact_force_sum_ = 0.0;     // sum of |f| over touching contacts
+  double branch_stiffness_sum_ = 0.0;  // sum of kn |l|^2 over touching contacts (servo gain)
+  std::size_t touching_ = 0;
+  double max_radius_ = 0.0;
+  double total_mass_ = 0.0;
+};
+
+}  // namespace femdem::dem

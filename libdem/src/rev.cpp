@@ -1,0 +1,405 @@
+#include "femdem/dem/rev.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+#include "femdem/dem/error.hpp"
+#include "neighbour_list.hpp"
+
+namespace femdem::dem {
+
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+// Cayley map (I - dt L/2)^-1 (I + dt L/2): second order, and exactly orthogonal for a spin.
+Eigen::Matrix2d cayley_step(const Eigen::Matrix2d& velocity_gradient, double dt) {
+  const Eigen::Matrix2d half = 0.5 * dt * velocity_gradient;
+  return (Eigen::Matrix2d::Identity() - half).inverse() * (Eigen::Matrix2d::Identity() + half);
+}
+
+void check_finite(const RevState& state, const Eigen::Matrix2d& stress) {
+  if (!stress.allFinite() || !state.h.allFinite()) {
+    std::ostringstream msg;
+    msg << "REV blew up at step " << state.steps
+        << " (non-finite stress or cell): the time step is too large for the stiffness or the "
+           "imposed rate is extreme; lower dt_fraction or the inertial number";
+    throw DemError(msg.str());
+  }
+}
+
+}  // namespace
+
+std::size_t RevState::memory_bytes() const {
+  const std::size_t grain_doubles = radius.size() + sx.size() + sy.size() + vx.size() + vy.size() +
+                                    omega.size() + build_sx.size() + build_sy.size();
+  return sizeof(RevState) + grain_doubles * sizeof(double) +
+         (pair_first.size() + pair_second.size()) * sizeof(std::uint32_t) +
+         tangential_force.size() * sizeof(double) + pair_flags.size();
+}
+
+Eigen::Matrix2d deformation_gradient(const RevState& state) {
+  return state.h * state.remap.cast<double>().inverse() * state.h_reference.inverse();
+}
+
+Rev::Rev(RevState state) {
+  set_state(state);
+}
+
+void Rev::set_state(const RevState& state) {
+  state_ = state;
+  const std::size_t n = state_.size();
+  if (state_.sx.size() != n || state_.sy.size() != n || state_.vx.size() != n ||
+      state_.vy.size() != n || state_.omega.size() != n)
+    throw DemError("REV state is inconsistent: grain arrays of different lengths");
+  if (state_.time_step <= 0.0) throw DemError("REV state has no positive time step");
+  max_radius_ = n ? *std::max_element(state_.radius.begin(), state_.radius.end()) : 0.0;
+  total_mass_ = 0.0;
+  for (double radius : state_.radius) total_mass_ += grain_mass(radius);
+  force_x_.setZero(n);
+  force_y_.setZero(n);
+  torque_.setZero(n);
+  if (state_.pair_first.size() != state_.pair_second.size() ||
+      state_.tangential_force.size() != state_.pair_first.size() ||
+      state_.pair_flags.size() != state_.pair_first.size() || state_.build_sx.size() != n)
+    detail::build_neighbour_list(state_, max_radius_);
+  evaluate_forces();
+}
+
+void Rev::set_material(const ContactMaterial& material) {
+  state_.material = material;
+  evaluate_forces();
+}
+
+void Rev::evaluate_forces() {
+  // Forces of a state are a function of it: evaluate without letting the history advance.
+  const std::vector<double> tangential = state_.tangential_force;
+  const std::vector<std::uint8_t> flags = state_.pair_flags;
+  const EnergyLedger ledger = state_.energy;
+  const auto broken = std::make_pair(state_.broken_by_sliding, state_.broken_by_opening);
+  const double dt = state_.time_step;
+  state_.time_step = 0.0;  // zero tangential increment and zero dissipation
+  compute_forces();
+  state_.time_step = dt;
+  state_.tangential_force = tangential;
+  state_.pair_flags = flags;
+  state_.energy = ledger;
+  state_.broken_by_sliding = broken.first;
+  state_.broken_by_opening = broken.second;
+}
+
+// The contact loop: ~95 % of the cost of a step. Plain structure-of-arrays scalar code over the
+// sorted half list; forces accumulate in list order, so the sums do not depend on when the list
+// was built (non-touching pairs add nothing).
+void Rev::compute_forces() {
+  const std::size_t n = state_.size();
+  force_x_.setZero();
+  force_y_.setZero();
+  torque_.setZero();
+  double* __restrict fx = force_x_.data();
+  double* __restrict fy = force_y_.data();
+  double* __restrict tq = torque_.data();
+  const double* __restrict r = state_.radius.data();
+  const double* __restrict sx = state_.sx.data();
+  const double* __restrict sy = state_.sy.data();
+  const double* __restrict vx = state_.vx.data();
+  const double* __restrict vy = state_.vy.data();
+  const double* __restrict om = state_.omega.data();
+  const std::uint32_t* __restrict first = state_.pair_first.data();
+  const std::uint32_t* __restrict second = state_.pair_second.data();
+  double* __restrict tangential = state_.tangential_force.data();
+  std::uint8_t* __restrict flags = state_.pair_flags.data();
+  const std::size_t pairs = state_.pair_first.size();
+
+  const double h00 = state_.h(0, 0), h01 = state_.h(0, 1), h10 = state_.h(1, 0),
+               h11 = state_.h(1, 1);
+  const Eigen::Matrix2d& L = state_.velocity_gradient;
+  const double l00 = L(0, 0), l01 = L(0, 1), l10 = L(1, 0), l11 = L(1, 1);
+  const ContactMaterial& mat = state_.material;
+  const double kn = mat.normal_stiffness, kt = mat.tangential_stiffness, mu = mat.friction;
+  const double fc = mat.cohesion_force;
+  // c = 2 beta sqrt(m_eff kn) with m_eff = pi ri^2 rj^2 / (ri^2 + rj^2).
+  const double damping_scale = 2.0 * mat.damping_ratio * std::sqrt(kPi * kn);
+  const double dt = state_.time_step;
+  const double inv_kt = kt > 0.0 ? 1.0 / kt : 0.0;
+
+  double s00 = 0, s01 = 0, s10 = 0, s11 = 0;
+  double force_sum = 0, branch_sum = 0, friction_loss = 0, damping_loss = 0, breakage = 0;
+  std::size_t touching = 0;
+  std::uint64_t broken_sliding = 0, broken_opening = 0;
+
+  for (std::size_t k = 0; k < pairs; ++k) {
+    const std::uint32_t i = first[k], j = second[k];
+    double dsx = sx[j] - sx[i];
+    double dsy = sy[j] - sy[i];
+    dsx -= std::nearbyint(dsx);
+    dsy -= std::nearbyint(dsy);
+    const double lx = h00 * dsx + h01 * dsy;
+    const double ly = h10 * dsx + h11 * dsy;
+    const double d2 = lx * lx + ly * ly;
+    const double rsum = r[i] + r[j];
+    if (d2 >= rsum * rsum) {
+      // Open: the history is forgotten and a cement bond, if any, is lost for good.
+      if (flags[k] & kCemented) ++broken_opening;
+      flags[k] = 0;
+      tangential[k] = 0.0;
+      continue;
+    }
+    const double dist = std::sqrt(d2);
+    const double inv_dist = 1.0 / dist;
+    const double nx = lx * inv_dist, ny = ly * inv_dist;
+    const double overlap = rsum - dist;
+    // Velocity of the contact point of j relative to that of i (affine part L l included).
+    const double rvx = vx[j] - vx[i] + l00 * lx + l01 * ly;
+    const double rvy = vy[j] - vy[i] + l10 * lx + l11 * ly;
+    const double normal_velocity = rvx * nx + rvy * ny;
+    const double tangential_velocity = -rvx * ny + rvy * nx - (om[i] * r[i] + om[j] * r[j]);
+
+    const double elastic = kn * overlap;
+    const double ri2 = r[i] * r[i], rj2 = r[j] * r[j];
+    const double damping = damping_scale * r[i] * r[j] / std::sqrt(ri2 + rj2);
+    const double damping_force = -damping * normal_velocity;
+
+    std::uint8_t flag = static_cast<std::uint8_t>((flags[k] & kCemented) | kTouching);
+    const double ft_old = tangential[k];
+    double ft = ft_old - kt * tangential_velocity * dt;
+    const double limit = mu * elastic;  // Coulomb on the elastic part only (the paper's law)
+    if (std::abs(ft) > limit) {
+      const double clipped = std::copysign(limit, ft);
+      // Leapfrog pairs the force of step n with the motion around it, so the work of the
+      // relative slip is trapezoidal in f_t: (f_old + f_new) (f_trial - f_new) / (2 kt).
+      friction_loss += 0.5 * (ft_old + clipped) * (ft - clipped) * inv_kt;
+      ft = clipped;
+      flag |= kSliding;
+      if (flag & kCemented) {
+        flag &= static_cast<std::uint8_t>(~kCemented);
+        ++broken_sliding;
+        breakage -= fc * overlap;  // the cohesion potential -f_c delta jumps to zero
+      }
+    }
+    tangential[k] = ft;
+    flags[k] = flag;
+    const double fn = elastic + damping_force - ((flag & kCemented) ? fc : 0.0);
+    const double fxk = fn * nx - ft * ny;
+    const double fyk = fn * ny + ft * nx;
+    fx[j] += fxk;
+    fy[j] += fyk;
+    fx[i] -= fxk;
+    fy[i] -= fyk;
+    tq[i] -= r[i] * ft;
+    tq[j] -= r[j] * ft;
+    s00 += fxk * lx;
+    s01 += fxk * ly;
+    s10 += fyk * lx;
+    s11 += fyk * ly;
+    force_sum += std::sqrt(fxk * fxk + fyk * fyk);
+    branch_sum += d2;
+    damping_loss += damping * normal_velocity * normal_velocity * dt;
+    ++touching;
+  }
+  const double inv_area = 1.0 / std::abs(state_.h.determinant());
+  contact_stress_ << -s00 * inv_area, -s01 * inv_area, -s10 * inv_area, -s11 * inv_area;
+  contact_force_sum_ = force_sum;
+  branch_stiffness_sum_ = kn * branch_sum;
+  touching_ = touching;
+  state_.energy.friction_dissipated += friction_loss;
+  state_.energy.damping_dissipated += damping_loss;
+  state_.energy.breakage_released += breakage;
+  state_.broken_by_sliding += broken_sliding;
+  state_.broken_by_opening += broken_opening;
+  (void)n;
+}
+
+Eigen::Matrix2d Rev::servo_velocity_gradient(const CellControl& control) {
+  // PI servo per stress-controlled component. The gain follows the current stiffness of the
+  // contact network (C ~ 3/8 sum kn l^2 / S for an isotropic network) and the closed-loop time
+  // constant is `servo_periods` elastic wave periods of the cell, so the loop is neither lazy
+  // on a stiff packing nor unstable on a soft one; the integral term removes the lag under a
+  // steady imposed rate (the biaxial test's dilatancy).
+  const double area = cell_area();
+  const double modulus = std::max(0.375 * branch_stiffness_sum_ / area, 1e-3);
+  const double wave_period = std::sqrt(total_mass_ / modulus);
+  const double tau = control.servo_periods * wave_period;
+  const double proportional = 1.0 / (modulus * tau);
+  const double integral_gain = proportional / (2.0 * tau);
+  const double dt = state_.time_step;
+  const Eigen::Matrix2d& sigma = contact_stress_;
+  const std::array<double, 3> measured{sigma(0, 0), sigma(1, 1), 0.5 * (sigma(0, 1) + sigma(1, 0))};
+  std::array<double, 3> rate{};
+  for (int c = 0; c < 3; ++c) {
+    if (control.mode[c] == ControlMode::kStrainRate) {
+      rate[c] = control.strain_rate[c];
+      continue;
+    }
+    const double error = control.target_stress[c] - measured[c];
+    double& memory = state_.controller.integral(c);
+    // Anti-windup: integrate only while the proportional part is not saturated (far from the
+    // target, e.g. compacting a loose gas), and never beyond what the rate bound can use.
+    if (std::abs(proportional * error) < control.max_rate) memory += error * dt;
+    const double memory_bound = control.max_rate / integral_gain;
+    memory = std::clamp(memory, -memory_bound, memory_bound);
+    rate[c] = std::clamp(proportional * error + integral_gain * memory, -control.max_rate,
+                         control.max_rate);
+  }
+  Eigen::Matrix2d velocity_gradient;
+  velocity_gradient << rate[0], rate[2] + control.spin, rate[2] - control.spin, rate[1];
+  return velocity_gradient;
+}
+
+void Rev::update_cell_and_grains(const Eigen::Matrix2d& next_velocity_gradient,
+                                 const Eigen::Matrix2d* next_h) {
+  const double dt = state_.time_step;
+  const std::size_t n = state_.size();
+  // Work on the cell, trapezoidal in L around the stress at positions n.
+  const double area = cell_area();
+  const Eigen::Matrix2d mean_l = 0.5 * (state_.velocity_gradient + next_velocity_gradient);
+  state_.energy.work_on_cell += area * (contact_stress_.cwiseProduct(mean_l)).sum() * dt;
+
+  // Kick.
+  for (std::size_t i = 0; i < n; ++i) {
+    const double r = state_.radius[i];
+    const double inv_mass = 1.0 / grain_mass(r);
+    state_.vx[i] += dt * force_x_[i] * inv_mass;
+    state_.vy[i] += dt * force_y_[i] * inv_mass;
+    state_.omega[i] += dt * torque_[i] * (2.0 * inv_mass / (r * r));
+  }
+  // Drift: cell, then grains in reduced coordinates with the mid-step cell.
+  const Eigen::Matrix2d h_next =
+      next_h ? *next_h : Eigen::Matrix2d(cayley_step(next_velocity_gradient, dt) * state_.h);
+  const Eigen::Matrix2d mid_inverse = (0.5 * (state_.h + h_next)).inverse();
+  state_.h = h_next;
+  state_.velocity_gradient = next_velocity_gradient;
+  const double m00 = mid_inverse(0, 0) * dt, m01 = mid_inverse(0, 1) * dt,
+               m10 = mid_inverse(1, 0) * dt, m11 = mid_inverse(1, 1) * dt;
+  for (std::size_t i = 0; i < n; ++i) {
+    double s0 = state_.sx[i] + m00 * state_.vx[i] + m01 * state_.vy[i];
+    double s1 = state_.sy[i] + m10 * state_.vx[i] + m11 * state_.vy[i];
+    s0 -= std::floor(s0);
+    s1 -= std::floor(s1);
+    state_.sx[i] = s0 < 1.0 ? s0 : 0.0;
+    state_.sy[i] = s1 < 1.0 ? s1 : 0.0;
+  }
+  state_.time += dt;
+  ++state_.steps;
+  maybe_reduce_lattice();
+  maybe_rebuild_neighbours();
+  compute_forces();
+  check_finite(state_, contact_stress_);
+}
+
+void Rev::maybe_reduce_lattice() {
+  if (detail::reduce_lattice(state_)) detail::build_neighbour_list(state_, max_radius_);
+}
+
+void Rev::maybe_rebuild_neighbours() {
+  if (detail::neighbour_list_stale(state_, max_radius_))
+    detail::build_neighbour_list(state_, max_radius_);
+}
+
+void Rev::advance(const CellControl& control, std::uint64_t steps) {
+  for (std::uint64_t s = 0; s < steps; ++s) {
+    const Eigen::Matrix2d next = servo_velocity_gradient(control);
+    update_cell_and_grains(next, nullptr);
+  }
+}
+
+void Rev::deform_to(const Eigen::Matrix2d& target, double duration) {
+  const Eigen::Matrix2d start = deformation_gradient(state_);
+  const double dt = state_.time_step;
+  const std::uint64_t steps =
+      std::max<std::uint64_t>(1, static_cast<std::uint64_t>(std::ceil(duration / dt - 1e-9)));
+  for (std::uint64_t s = 1; s <= steps; ++s) {
+    const double fraction = static_cast<double>(s) / static_cast<double>(steps);
+    const Eigen::Matrix2d f = start + fraction * (target - start);
+    // Recomputed from F at every step (not accumulated), so F is exact at the end; the remap
+    // may change inside the loop.
+    const Eigen::Matrix2d h_next = f * state_.h_reference * state_.remap.cast<double>();
+    const Eigen::Matrix2d velocity_gradient =
+        (h_next - state_.h) * (0.5 * (h_next + state_.h)).inverse() / dt;
+    update_cell_and_grains(velocity_gradient, &h_next);
+  }
+}
+
+std::uint64_t Rev::relax(double unbalanced_tolerance, double kinetic_tolerance,
+                         std::uint64_t max_steps) {
+  CellControl fixed;  // all strain rates zero
+  std::uint64_t taken = 0;
+  const std::uint64_t check_every = 50;
+  while (taken < max_steps) {
+    if (unbalanced_force_ratio() <= unbalanced_tolerance &&
+        kinetic_energy() <= kinetic_tolerance * std::max(elastic_energy(), 1e-300))
+      break;
+    const std::uint64_t chunk = std::min(check_every, max_steps - taken);
+    advance(fixed, chunk);
+    taken += chunk;
+  }
+  return taken;
+}
+
+double Rev::unbalanced_force_ratio() const {
+  const std::size_t n = state_.size();
+  if (touching_ == 0 || n == 0) return 0.0;
+  double sum = 0.0;
+  for (std::size_t i = 0; i < n; ++i) sum += std::hypot(force_x_[i], force_y_[i]);
+  return (sum / static_cast<double>(n)) / (contact_force_sum_ / static_cast<double>(touching_));
+}
+
+double Rev::kinetic_energy() const {
+  double energy = 0.0;
+  for (std::size_t i = 0; i < state_.size(); ++i) {
+    const double r = state_.radius[i];
+    const double m = grain_mass(r);
+    energy += 0.5 * m * (state_.vx[i] * state_.vx[i] + state_.vy[i] * state_.vy[i]) +
+              0.25 * m * r * r * state_.omega[i] * state_.omega[i];
+  }
+  return energy;
+}
+
+double Rev::potential_energy() const {
+  return contact_energy(true);
+}
+double Rev::elastic_energy() const {
+  return contact_energy(false);
+}
+
+double Rev::contact_energy(bool with_cohesion) const {
+  const ContactMaterial& mat = state_.material;
+  const Eigen::Matrix2d& h = state_.h;
+  double energy = 0.0;
+  for (std::size_t k = 0; k < state_.pair_first.size(); ++k) {
+    if (!(state_.pair_flags[k] & kTouching)) continue;
+    const std::uint32_t i = state_.pair_first[k], j = state_.pair_second[k];
+    double dsx = state_.sx[j] - state_.sx[i], dsy = state_.sy[j] - state_.sy[i];
+    dsx -= std::nearbyint(dsx);
+    dsy -= std::nearbyint(dsy);
+    const Eigen::Vector2d l = h * Eigen::Vector2d(dsx, dsy);
+    const double overlap = state_.radius[i] + state_.radius[j] - l.norm();
+    if (overlap <= 0.0) continue;
+    energy += 0.5 * mat.normal_stiffness * overlap * overlap;
+    if (mat.tangential_stiffness > 0.0)
+      energy +=
+          0.5 * state_.tangential_force[k] * state_.tangential_force[k] / mat.tangential_stiffness;
+    if (with_cohesion && (state_.pair_flags[k] & kCemented)) energy -= mat.cohesion_force * overlap;
+  }
+  return energy;
+}
+
+void Rev::reset_energy_ledger() {
+  state_.energy = EnergyLedger{};
+  state_.energy.initial_kinetic = kinetic_energy();
+  state_.energy.initial_potential = potential_energy();
+}
+
+double Rev::energy_balance_error() const {
+  const EnergyLedger& e = state_.energy;
+  const double kinetic_change = kinetic_energy() - e.initial_kinetic;
+  const double potential_change = potential_energy() - e.initial_potential;
+  const double stored = kinetic_change + potential_change + e.friction_dissipated +
+                        e.damping_dissipated + e.breakage_released;
+  const double scale = std::max({std::abs(e.work_on_cell), std::abs(potential_change),
+                                 e.friction_dissipated + e.damping_dissipated, 1e-300});
+  return (e.work_on_cell - stored) / scale;
+}
+
+}  // namespace femdem::dem

@@ -1,0 +1,106 @@
+#pragma once
+// Minimal command-line parsing shared by femdem's tools: `--key value` and `--flag`, every
+// option declared with its help line, unknown options refused. Exit codes (docs/tools.md):
+// 0 success, 1 runtime failure (bad input file, refused scene), 2 usage error.
+#include <cstdlib>
+#include <iostream>
+#include <map>
+#include <sstream>
+#include <string>
+#include <vector>
+
+namespace femdem::cli {
+
+class Arguments {
+ public:
+  Arguments(std::string program, std::string summary)
+      : program_(std::move(program)), summary_(std::move(summary)) {}
+
+  void option(const std::string& name, const std::string& value_name, const std::string& help,
+              const std::string& default_value = "") {
+    options_.push_back({name, value_name, help, default_value});
+    if (!default_value.empty()) values_[name] = default_value;
+  }
+  void flag(const std::string& name, const std::string& help) {
+    options_.push_back({name, "", help, ""});
+  }
+
+  // Parses argv; prints help and exits 0 on --help, prints a usage error and exits 2 on misuse.
+  void parse(int argc, char** argv) {
+    for (int i = 1; i < argc; ++i) {
+      std::string arg = argv[i];
+      if (arg == "--help" || arg == "-h") {
+        print_help(std::cout);
+        std::exit(0);
+      }
+      const Option* opt = find(arg);
+      if (!opt) usage_error("unknown option '" + arg + "'");
+      if (opt->value_name.empty()) {
+        flags_[opt->name] = true;
+        continue;
+      }
+      if (i + 1 >= argc)
+        usage_error("option '" + arg + "' needs a value <" + opt->value_name + ">");
+      values_[opt->name] = argv[++i];
+    }
+  }
+
+  bool has(const std::string& name) const { return values_.count(name) || flags_.count(name); }
+  std::string get(const std::string& name) const {
+    auto it = values_.find(name);
+    return it == values_.end() ? std::string() : it->second;
+  }
+  std::string required(const std::string& name) const {
+    if (!values_.count(name)) usage_error("missing required option '" + name + "'");
+    return values_.at(name);
+  }
+  double number(const std::string& name) const {
+    const std::string text = required(name);
+    char* end = nullptr;
+    const double value = std::strtod(text.c_str(), &end);
+    if (end == text.c_str() || *end != '\0')
+      usage_error("option '" + name + "' expects a number, got '" + text + "'");
+    return value;
+  }
+  long long integer(const std::string& name) const {
+    const std::string text = required(name);
+    char* end = nullptr;
+    const long long value = std::strtoll(text.c_str(), &end, 10);
+    if (end == text.c_str() || *end != '\0')
+      usage_error("option '" + name + "' expects an integer, got '" + text + "'");
+    return value;
+  }
+
+  [[noreturn]] void usage_error(const std::string& message) const {
+    std::cerr << program_ << ": " << message << "\n(run '" << program_ << " --help' for usage)\n";
+    std::exit(2);
+  }
+
+  void print_help(std::ostream& out) const {
+    out << "usage: " << program_ << " [options]\n" << summary_ << "\n\noptions:\n";
+    for (const auto& o : options_) {
+      std::string left = "  " + o.name + (o.value_name.empty() ? "" : " <" + o.value_name + ">");
+      out << left << std::string(left.size() < 30 ? 30 - left.size() : 1, ' ') << o.help;
+      if (!o.default_value.empty()) out << " [default: " << o.default_value << "]";
+      out << "\n";
+    }
+    out << "  --help                      print this help and exit\n"
+        << "\nexit codes: 0 success, 1 runtime failure (message on stderr), 2 usage error\n";
+  }
+
+ private:
+  struct Option {
+    std::string name, value_name, help, default_value;
+  };
+  const Option* find(const std::string& name) const {
+    for (const auto& o : options_)
+      if (o.name == name) return &o;
+    return nullptr;
+  }
+  std::string program_, summary_;
+  std::vector<Option> options_;
+  std::map<std::string, std::string> values_;
+  std::map<std::string, bool> flags_;
+};
+
+}  // namespace femdem::cli

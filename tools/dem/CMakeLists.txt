@@ -1,0 +1,6 @@
+foreach(tool dem-pack dem-run dem-export)
+  string(REPLACE "-" "_" source ${tool})
+  add_executable(${tool} ${source}.cpp)
+  target_include_directories(${tool} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../common)
+  target_link_libraries(${tool} PRIVATE femdem::dem femdem_hdf5 yaml-cpp)
+endforeach()

@@ -1,0 +1,193 @@
+// dem-run: load paths on a prepared REV (biaxial, isotropic, simple shear, or a piecewise-linear
+// F path from YAML), writing a CSV time series and the final REV state.
+#include <yaml-cpp/yaml.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <iostream>
+#include <memory>
+
+#include "cli.hpp"
+#include "femdem/dem/error.hpp"
+#include "femdem/dem/measures.hpp"
+#include "femdem/dem/rev.hpp"
+#include "femdem/dem/rev_io.hpp"
+
+namespace {
+
+using namespace femdem::dem;
+
+// Reported quantities (SPEC.md §2): strains compression positive (eps = I - F, symmetric part),
+// stresses compression positive in units of sigma2 (REV units, sigma2 = 1).
+class CsvWriter {
+ public:
+  explicit CsvWriter(const std::string& path) : path_(path), temporary_(path + ".tmp") {
+    out_.open(temporary_);
+    if (!out_) throw DemError(path + ": cannot open for writing");
+    out_ << "eps11,eps22,eps12,epsv,sig11,sig22,sig12,q_over_s2,p_over_s2,coordination,"
+            "coordination_without_rattlers,cemented_fraction,sliding_fraction,kinetic_ratio,"
+            "unbalanced_force_ratio,inertial_number,energy_balance_error,work_on_cell,"
+            "friction_dissipated,damping_dissipated,breakage_released,kinetic_energy,"
+            "potential_energy,dem_steps,wall_s\n";
+  }
+  void write(const Rev& rev, double wall) {
+    const RevMeasures m = measure(rev, 18);
+    const Eigen::Matrix2d& F = m.deformation_gradient;
+    const Eigen::Matrix2d& s = m.stress;
+    const EnergyLedger& e = rev.state().energy;
+    char line[1024];
+    std::snprintf(line, sizeof line,
+                  "%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.6g,%.6g,%.6g,%.6g,%.4g,%.4g,%.4g,"
+                  "%.4g,%.9g,%.9g,%.9g,%.9g,%.6g,%.9g,%llu,%.3f\n",
+                  1.0 - F(0, 0), 1.0 - F(1, 1), -0.5 * (F(0, 1) + F(1, 0)), 1.0 - F.determinant(),
+                  -s(0, 0), -s(1, 1), -0.5 * (s(0, 1) + s(1, 0)), -s(0, 0) + s(1, 1), m.pressure,
+                  m.coordination, m.coordination_without_rattlers, m.cemented_fraction,
+                  m.sliding_fraction, m.kinetic_ratio, m.unbalanced_force_ratio, m.inertial_number,
+                  m.energy_balance_error, e.work_on_cell, e.friction_dissipated,
+                  e.damping_dissipated, e.breakage_released, m.kinetic_energy, m.potential_energy,
+                  (unsigned long long)rev.state().steps, wall);
+    out_ << line;
+  }
+  void close() {
+    out_.close();
+    if (std::rename(temporary_.c_str(), path_.c_str()) != 0)
+      throw DemError(path_ + ": cannot rename into place");
+  }
+
+ private:
+  std::string path_, temporary_;
+  std::ofstream out_;
+};
+
+std::vector<Eigen::Matrix2d> load_f_path(const std::string& path) {
+  YAML::Node root;
+  try {
+    root = YAML::LoadFile(path);
+  } catch (const YAML::Exception& e) {
+    throw DemError(path + ": cannot read YAML F path: " + e.what());
+  }
+  if (!root.IsMap() || !root["F"] || !root["F"].IsSequence())
+    throw DemError(path +
+                   ": key 'F': expected a list of deformation gradients "
+                   "[F11, F12, F21, F22] (the path starts from the REV's current F)");
+  for (const auto& entry : root)
+    if (entry.first.as<std::string>() != "F")
+      throw DemError(path + ": key '" + entry.first.as<std::string>() +
+                     "': unknown key (known: F)");
+  std::vector<Eigen::Matrix2d> points;
+  std::size_t index = 0;
+  for (const auto& node : root["F"]) {
+    const std::string where = path + ": key 'F[" + std::to_string(index++) + "]'";
+    if (!node.IsSequence() || node.size() != 4)
+      throw DemError(where + ": expected [F11, F12, F21, F22]");
+    Eigen::Matrix2d f;
+    try {
+      f << node[0].as<double>(), node[1].as<double>(), node[2].as<double>(), node[3].as<double>();
+    } catch (const YAML::Exception&) {
+      throw DemError(where + ": expected four numbers");
+    }
+    if (!f.allFinite() || f.determinant() <= 0.0)
+      throw DemError(where + ": expected finite numbers with det F > 0");
+    points.push_back(f);
+  }
+  if (points.empty()) throw DemError(path + ": key 'F': the list is empty");
+  return points;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  femdem::cli::Arguments args(
+      "dem-run",
+      "Load a prepared REV along a path and record its response.\n"
+      "  biaxial:   imposed axial compression rate, sigma22 = -sigma2, sigma12 = 0, no spin\n"
+      "  isotropic: imposed equal compression rates on both axes\n"
+      "  shear:     simple shear L21 = rate (horizontal velocity grows upwards), sigma11 = "
+      "-sigma2\n"
+      "  FILE.yaml: piecewise-linear deformation gradient, key F: [[F11,F12,F21,F22], ...]\n"
+      "The rate is the inertial number I (REV units: strain rate = I); --strain is the axial\n"
+      "strain (biaxial, isotropic) or the shear strain gamma (shear).");
+  args.option("--rev", "rev.h5", "prepared REV state (dem-pack)");
+  args.option("--path", "name|file.yaml", "loading path", "biaxial");
+  args.option("--strain", "x", "final strain of the path", "0.1");
+  args.option("--inertial-number", "I", "loading rate as an inertial number", "1e-3");
+  args.option("--output-every", "x", "strain between CSV lines", "0.001");
+  args.option("--servo-periods", "x",
+              "closed-loop time constant of the stress servo, in elastic wave periods", "0.1");
+  args.option("--out", "run.h5", "final REV state");
+  args.option("--csv", "run.csv", "time series (columns in docs/tools.md)");
+  args.parse(argc, argv);
+  try {
+    const RevState initial = load_rev(args.required("--rev"));
+    Rev rev(initial);
+    const std::string path_name = args.get("--path");
+    const double strain = args.number("--strain");
+    const double inertial = args.number("--inertial-number");
+    const double every = args.number("--output-every");
+    if (!(inertial > 0.0 && inertial <= 0.1))
+      args.usage_error("--inertial-number must be in (0, 0.1]");
+    if (!(every > 0.0)) args.usage_error("--output-every must be positive");
+    if (!(strain >= 0.0 && strain < 5.0)) args.usage_error("--strain must be in [0, 5)");
+    const double rate = inertial;  // a = 1, rho = 1, sigma2 = 1
+    const double dt = rev.state().time_step;
+    const auto start = std::chrono::steady_clock::now();
+    auto wall = [&] {
+      return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    };
+    std::unique_ptr<CsvWriter> csv;
+    if (args.has("--csv")) csv = std::make_unique<CsvWriter>(args.get("--csv"));
+    if (csv) csv->write(rev, 0.0);
+
+    if (path_name == "biaxial" || path_name == "isotropic" || path_name == "shear") {
+      CellControl control = path_name == "biaxial"     ? CellControl::biaxial(rate, 1.0)
+                            : path_name == "isotropic" ? CellControl::isotropic_strain(rate)
+                                                       : CellControl::simple_shear(rate, 1.0);
+      control.servo_periods = args.number("--servo-periods");
+      // The reported strain is engineering (1 - F11, or F21 for shear): the imposed rate is
+      // corrected every few steps so that it grows linearly in time at the requested rate.
+      auto progress = [&] {
+        const Eigen::Matrix2d f = deformation_gradient(rev.state());
+        return path_name == "shear" ? f(1, 0) : 1.0 - f(0, 0);
+      };
+      const std::uint64_t correct_every = 50;
+      double next_output = every;
+      while (progress() < strain - 0.5 * rate * dt) {
+        const Eigen::Matrix2d f = deformation_gradient(rev.state());
+        if (path_name != "shear") {
+          control.strain_rate[0] = -rate / f(0, 0);
+          if (path_name == "isotropic") control.strain_rate[1] = -rate / f(1, 1);
+        }
+        const double left = (strain - progress()) / (rate * dt);
+        rev.advance(control, std::min<std::uint64_t>(
+                                 correct_every, std::max<std::uint64_t>(1, std::llround(left))));
+        if (progress() >= next_output - 0.5 * rate * dt) {
+          if (csv) csv->write(rev, wall());
+          next_output += every;
+        }
+      }
+    } else {
+      const std::vector<Eigen::Matrix2d> points = load_f_path(path_name);
+      for (const Eigen::Matrix2d& target : points) {
+        const Eigen::Matrix2d from = deformation_gradient(rev.state());
+        const double span = (target - from).cwiseAbs().maxCoeff();
+        const int pieces = std::max(1, static_cast<int>(std::ceil(span / every - 1e-9)));
+        for (int p = 1; p <= pieces; ++p) {
+          const Eigen::Matrix2d goal = from + (target - from) * (double(p) / pieces);
+          rev.deform_to(goal, span / pieces / rate);
+          if (csv) csv->write(rev, wall());
+        }
+      }
+    }
+    if (csv) csv->close();
+    if (args.has("--out")) save_rev(args.get("--out"), rev.state());
+    std::printf("dem_steps=%llu\nwall_s=%.3f\nus_per_step=%.3f\n",
+                (unsigned long long)rev.state().steps, wall(),
+                1e6 * wall() / std::max<double>(1.0, double(rev.state().steps)));
+  } catch (const std::exception& e) {
+    std::cerr << "dem-run: " << e.what() << "\n";
+    return 1;
+  }
+  return 0;
+}
