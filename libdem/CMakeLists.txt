@@ -1,6 +1,7 @@
 # libdem: standalone periodic 2D DEM of cohesive-frictional disks (no libfem, no libcouple).
 add_library(femdem_dem
   src/cell_control.cpp
+  src/load_path.cpp
   src/measures.cpp
   src/neighbour_list.cpp
   src/preparation.cpp
@@ -13,3 +14,5 @@ target_include_directories(femdem_dem PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>)
 target_link_libraries(femdem_dem PUBLIC Eigen3::Eigen PRIVATE femdem_hdf5 yaml-cpp)
 set_target_properties(femdem_dem PROPERTIES POSITION_INDEPENDENT_CODE ON)
+# sqrt without errno handling lets GCC emit a bare sqrtsd in the contact loop; results unchanged.
+target_compile_options(femdem_dem PRIVATE -fno-math-errno)

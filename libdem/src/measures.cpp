@@ -32,10 +32,7 @@ RevMeasures measure(const Rev& rev, int orientation_bins) {
     ++degree[j];
     if (s.pair_flags[k] & kCemented) ++m.cemented;
     if (s.pair_flags[k] & kSliding) ++m.sliding;
-    double dsx = s.sx[j] - s.sx[i], dsy = s.sy[j] - s.sy[i];
-    dsx -= std::nearbyint(dsx);
-    dsy -= std::nearbyint(dsy);
-    const Eigen::Vector2d normal = (s.h * Eigen::Vector2d(dsx, dsy)).normalized();
+    const Eigen::Vector2d normal = rev.branch(i, j).normalized();
     m.fabric += normal * normal.transpose();
     double angle = std::atan2(normal.y(), normal.x());
     if (angle < 0.0) angle += M_PI;

@@ -5,6 +5,7 @@
 #include <numeric>
 #include <sstream>
 
+#include "contact_law.hpp"
 #include "femdem/dem/error.hpp"
 
 namespace femdem::dem::detail {
@@ -47,10 +48,8 @@ void build_neighbour_list(RevState& state, double max_radius) {
   std::vector<std::uint64_t> keys;
   keys.reserve(3 * n);
   auto consider = [&](std::uint32_t i, std::uint32_t j) {
-    double dsx = state.sx[j] - state.sx[i];
-    double dsy = state.sy[j] - state.sy[i];
-    dsx -= std::nearbyint(dsx);
-    dsy -= std::nearbyint(dsy);
+    const double dsx = minimum_image(state.sx[j] - state.sx[i]);
+    const double dsy = minimum_image(state.sy[j] - state.sy[i]);
     const double lx = h(0, 0) * dsx + h(0, 1) * dsy;
     const double ly = h(1, 0) * dsx + h(1, 1) * dsy;
     const double reach = state.radius[i] + state.radius[j] + state.skin;
@@ -123,10 +122,8 @@ bool neighbour_list_stale(const RevState& state, double max_radius) {
   const Eigen::Matrix2d& h = state.h;
   double max_move2 = 0.0;
   for (std::size_t i = 0; i < state.size(); ++i) {
-    double dsx = state.sx[i] - state.build_sx[i];
-    double dsy = state.sy[i] - state.build_sy[i];
-    dsx -= std::nearbyint(dsx);
-    dsy -= std::nearbyint(dsy);
+    const double dsx = minimum_image(state.sx[i] - state.build_sx[i]);
+    const double dsy = minimum_image(state.sy[i] - state.build_sy[i]);
     const double dx = h(0, 0) * dsx + h(0, 1) * dsy;
     const double dy = h(1, 0) * dsx + h(1, 1) * dsy;
     max_move2 = std::max(max_move2, dx * dx + dy * dy);

@@ -128,7 +128,8 @@ RevState prepare_rev(const RevConfig& config, PreparationReport* report) {
   Rev rev(state);
   const PreparationConfig& prep = config.preparation;
   double stress_error = 0.0;
-  const CellControl compaction = CellControl::isotropic_stress(1.0, prep.inertial_number);
+  CellControl compaction = CellControl::isotropic_stress(1.0, prep.inertial_number);
+  compaction.servo_periods = prep.servo_periods;
   const std::uint64_t compaction_steps =
       run_until_equilibrated(rev, compaction, prep, "frictionless compaction", &stress_error);
 
@@ -147,7 +148,8 @@ RevState prepare_rev(const RevConfig& config, PreparationReport* report) {
   rev.set_state(compacted);
 
   // 5. Re-equilibrate at sigma2 under stress control with both on.
-  const CellControl hold = CellControl::isotropic_stress(1.0, 0.1 * prep.inertial_number);
+  CellControl hold = CellControl::isotropic_stress(1.0, 0.1 * prep.inertial_number);
+  hold.servo_periods = prep.servo_periods;
   const std::uint64_t equilibration_steps = run_until_equilibrated(
       rev, hold, prep, "equilibration with friction and cement", &stress_error);
 

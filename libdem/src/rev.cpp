@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include "femdem/dem/error.hpp"
+#include "contact_law.hpp"
 #include "neighbour_list.hpp"
 
 namespace femdem::dem {
@@ -64,11 +65,13 @@ void Rev::set_state(const RevState& state) {
       state_.tangential_force.size() != state_.pair_first.size() ||
       state_.pair_flags.size() != state_.pair_first.size() || state_.build_sx.size() != n)
     detail::build_neighbour_list(state_, max_radius_);
+  refresh_pair_damping();
   evaluate_forces();
 }
 
 void Rev::set_material(const ContactMaterial& material) {
   state_.material = material;
+  refresh_pair_damping();
   evaluate_forces();
 }
 
@@ -93,7 +96,6 @@ void Rev::evaluate_forces() {
 // sorted half list; forces accumulate in list order, so the sums do not depend on when the list
 // was built (non-touching pairs add nothing).
 void Rev::compute_forces() {
-  const std::size_t n = state_.size();
   force_x_.setZero();
   force_y_.setZero();
   torque_.setZero();
@@ -108,6 +110,7 @@ void Rev::compute_forces() {
   const double* __restrict om = state_.omega.data();
   const std::uint32_t* __restrict first = state_.pair_first.data();
   const std::uint32_t* __restrict second = state_.pair_second.data();
+  const double* __restrict damping = pair_damping_.data();
   double* __restrict tangential = state_.tangential_force.data();
   std::uint8_t* __restrict flags = state_.pair_flags.data();
   const std::size_t pairs = state_.pair_first.size();
@@ -116,99 +119,84 @@ void Rev::compute_forces() {
                h11 = state_.h(1, 1);
   const Eigen::Matrix2d& L = state_.velocity_gradient;
   const double l00 = L(0, 0), l01 = L(0, 1), l10 = L(1, 0), l11 = L(1, 1);
-  const ContactMaterial& mat = state_.material;
-  const double kn = mat.normal_stiffness, kt = mat.tangential_stiffness, mu = mat.friction;
-  const double fc = mat.cohesion_force;
-  // c = 2 beta sqrt(m_eff kn) with m_eff = pi ri^2 rj^2 / (ri^2 + rj^2).
-  const double damping_scale = 2.0 * mat.damping_ratio * std::sqrt(kPi * kn);
+  const ContactMaterial mat = state_.material;
   const double dt = state_.time_step;
-  const double inv_kt = kt > 0.0 ? 1.0 / kt : 0.0;
 
   double s00 = 0, s01 = 0, s10 = 0, s11 = 0;
-  double force_sum = 0, branch_sum = 0, friction_loss = 0, damping_loss = 0, breakage = 0;
+  double branch_sum = 0, friction_loss = 0, damping_loss = 0, breakage = 0;
   std::size_t touching = 0;
   std::uint64_t broken_sliding = 0, broken_opening = 0;
 
   for (std::size_t k = 0; k < pairs; ++k) {
     const std::uint32_t i = first[k], j = second[k];
-    double dsx = sx[j] - sx[i];
-    double dsy = sy[j] - sy[i];
-    dsx -= std::nearbyint(dsx);
-    dsy -= std::nearbyint(dsy);
+    const double dsx = detail::minimum_image(sx[j] - sx[i]);
+    const double dsy = detail::minimum_image(sy[j] - sy[i]);
     const double lx = h00 * dsx + h01 * dsy;
     const double ly = h10 * dsx + h11 * dsy;
     const double d2 = lx * lx + ly * ly;
     const double rsum = r[i] + r[j];
     if (d2 >= rsum * rsum) {
       // Open: the history is forgotten and a cement bond, if any, is lost for good.
-      if (flags[k] & kCemented) ++broken_opening;
-      flags[k] = 0;
-      tangential[k] = 0.0;
+      if (flags[k]) {
+        broken_opening += (flags[k] & kCemented) ? 1 : 0;
+        flags[k] = 0;
+        tangential[k] = 0.0;
+      }
       continue;
     }
     const double dist = std::sqrt(d2);
     const double inv_dist = 1.0 / dist;
     const double nx = lx * inv_dist, ny = ly * inv_dist;
-    const double overlap = rsum - dist;
     // Velocity of the contact point of j relative to that of i (affine part L l included).
     const double rvx = vx[j] - vx[i] + l00 * lx + l01 * ly;
     const double rvy = vy[j] - vy[i] + l10 * lx + l11 * ly;
     const double normal_velocity = rvx * nx + rvy * ny;
     const double tangential_velocity = -rvx * ny + rvy * nx - (om[i] * r[i] + om[j] * r[j]);
-
-    const double elastic = kn * overlap;
-    const double ri2 = r[i] * r[i], rj2 = r[j] * r[j];
-    const double damping = damping_scale * r[i] * r[j] / std::sqrt(ri2 + rj2);
-    const double damping_force = -damping * normal_velocity;
-
-    std::uint8_t flag = static_cast<std::uint8_t>((flags[k] & kCemented) | kTouching);
-    const double ft_old = tangential[k];
-    double ft = ft_old - kt * tangential_velocity * dt;
-    const double limit = mu * elastic;  // Coulomb on the elastic part only (the paper's law)
-    if (std::abs(ft) > limit) {
-      const double clipped = std::copysign(limit, ft);
-      // Leapfrog pairs the force of step n with the motion around it, so the work of the
-      // relative slip is trapezoidal in f_t: (f_old + f_new) (f_trial - f_new) / (2 kt).
-      friction_loss += 0.5 * (ft_old + clipped) * (ft - clipped) * inv_kt;
-      ft = clipped;
-      flag |= kSliding;
-      if (flag & kCemented) {
-        flag &= static_cast<std::uint8_t>(~kCemented);
-        ++broken_sliding;
-        breakage -= fc * overlap;  // the cohesion potential -f_c delta jumps to zero
-      }
-    }
-    tangential[k] = ft;
-    flags[k] = flag;
-    const double fn = elastic + damping_force - ((flag & kCemented) ? fc : 0.0);
-    const double fxk = fn * nx - ft * ny;
-    const double fyk = fn * ny + ft * nx;
+    const detail::ContactStep c =
+        detail::contact_step(mat, rsum - dist, normal_velocity, tangential_velocity, damping[k],
+                             tangential[k], flags[k], dt);
+    broken_sliding += (flags[k] & kCemented) && !(c.flags & kCemented) ? 1 : 0;
+    tangential[k] = c.tangential_force;
+    flags[k] = c.flags;
+    const double fxk = c.normal_force * nx - c.tangential_force * ny;
+    const double fyk = c.normal_force * ny + c.tangential_force * nx;
     fx[j] += fxk;
     fy[j] += fyk;
     fx[i] -= fxk;
     fy[i] -= fyk;
-    tq[i] -= r[i] * ft;
-    tq[j] -= r[j] * ft;
+    tq[i] -= r[i] * c.tangential_force;
+    tq[j] -= r[j] * c.tangential_force;
     s00 += fxk * lx;
     s01 += fxk * ly;
     s10 += fyk * lx;
     s11 += fyk * ly;
-    force_sum += std::sqrt(fxk * fxk + fyk * fyk);
     branch_sum += d2;
-    damping_loss += damping * normal_velocity * normal_velocity * dt;
+    friction_loss += c.friction_loss;
+    breakage += c.breakage_energy;
+    damping_loss += damping[k] * normal_velocity * normal_velocity * dt;
     ++touching;
   }
   const double inv_area = 1.0 / std::abs(state_.h.determinant());
   contact_stress_ << -s00 * inv_area, -s01 * inv_area, -s10 * inv_area, -s11 * inv_area;
-  contact_force_sum_ = force_sum;
-  branch_stiffness_sum_ = kn * branch_sum;
+  branch_stiffness_sum_ = mat.normal_stiffness * branch_sum;
   touching_ = touching;
   state_.energy.friction_dissipated += friction_loss;
   state_.energy.damping_dissipated += damping_loss;
   state_.energy.breakage_released += breakage;
   state_.broken_by_sliding += broken_sliding;
   state_.broken_by_opening += broken_opening;
-  (void)n;
+}
+
+void Rev::rebuild_neighbour_list() {
+  detail::build_neighbour_list(state_, max_radius_);
+  refresh_pair_damping();
+}
+
+void Rev::refresh_pair_damping() {
+  pair_damping_.resize(state_.pair_first.size());
+  for (std::size_t k = 0; k < pair_damping_.size(); ++k)
+    pair_damping_[k] = detail::damping_coefficient(
+        state_.material, state_.radius[state_.pair_first[k]], state_.radius[state_.pair_second[k]]);
 }
 
 Eigen::Matrix2d Rev::servo_velocity_gradient(const CellControl& control) {
@@ -273,12 +261,8 @@ void Rev::update_cell_and_grains(const Eigen::Matrix2d& next_velocity_gradient,
   const double m00 = mid_inverse(0, 0) * dt, m01 = mid_inverse(0, 1) * dt,
                m10 = mid_inverse(1, 0) * dt, m11 = mid_inverse(1, 1) * dt;
   for (std::size_t i = 0; i < n; ++i) {
-    double s0 = state_.sx[i] + m00 * state_.vx[i] + m01 * state_.vy[i];
-    double s1 = state_.sy[i] + m10 * state_.vx[i] + m11 * state_.vy[i];
-    s0 -= std::floor(s0);
-    s1 -= std::floor(s1);
-    state_.sx[i] = s0 < 1.0 ? s0 : 0.0;
-    state_.sy[i] = s1 < 1.0 ? s1 : 0.0;
+    state_.sx[i] = detail::wrap_unit(state_.sx[i] + m00 * state_.vx[i] + m01 * state_.vy[i]);
+    state_.sy[i] = detail::wrap_unit(state_.sy[i] + m10 * state_.vx[i] + m11 * state_.vy[i]);
   }
   state_.time += dt;
   ++state_.steps;
@@ -289,12 +273,11 @@ void Rev::update_cell_and_grains(const Eigen::Matrix2d& next_velocity_gradient,
 }
 
 void Rev::maybe_reduce_lattice() {
-  if (detail::reduce_lattice(state_)) detail::build_neighbour_list(state_, max_radius_);
+  if (detail::reduce_lattice(state_)) rebuild_neighbour_list();
 }
 
 void Rev::maybe_rebuild_neighbours() {
-  if (detail::neighbour_list_stale(state_, max_radius_))
-    detail::build_neighbour_list(state_, max_radius_);
+  if (detail::neighbour_list_stale(state_, max_radius_)) rebuild_neighbour_list();
 }
 
 void Rev::advance(const CellControl& control, std::uint64_t steps) {
@@ -340,18 +323,40 @@ std::uint64_t Rev::relax(double unbalanced_tolerance, double kinetic_tolerance,
 double Rev::unbalanced_force_ratio() const {
   const std::size_t n = state_.size();
   if (touching_ == 0 || n == 0) return 0.0;
-  double sum = 0.0;
-  for (std::size_t i = 0; i < n; ++i) sum += std::hypot(force_x_[i], force_y_[i]);
-  return (sum / static_cast<double>(n)) / (contact_force_sum_ / static_cast<double>(touching_));
+  double resultant = 0.0;
+  for (std::size_t i = 0; i < n; ++i) resultant += std::hypot(force_x_[i], force_y_[i]);
+  // Mean contact force magnitude, from the stored history and the geometry (damping left out).
+  double contact = 0.0;
+  const ContactMaterial& mat = state_.material;
+  for (std::size_t k = 0; k < state_.pair_first.size(); ++k) {
+    if (!(state_.pair_flags[k] & kTouching)) continue;
+    const std::uint32_t i = state_.pair_first[k], j = state_.pair_second[k];
+    const double overlap = state_.radius[i] + state_.radius[j] - branch(i, j).norm();
+    const double normal = mat.normal_stiffness * overlap -
+                          ((state_.pair_flags[k] & kCemented) ? mat.cohesion_force : 0.0);
+    contact += std::hypot(normal, state_.tangential_force[k]);
+  }
+  return (resultant / static_cast<double>(n)) / (contact / static_cast<double>(touching_));
+}
+
+Eigen::Vector2d Rev::branch(std::uint32_t i, std::uint32_t j) const {
+  const double dsx = detail::minimum_image(state_.sx[j] - state_.sx[i]);
+  const double dsy = detail::minimum_image(state_.sy[j] - state_.sy[i]);
+  return state_.h * Eigen::Vector2d(dsx, dsy);
 }
 
 double Rev::kinetic_energy() const {
+  // Velocities are stored at half steps; the kinetic energy that goes with the positions (and
+  // the potential energy) of step n uses v^n = v^{n-1/2} + dt/2 F^n / m.
+  const double half_dt = 0.5 * state_.time_step;
   double energy = 0.0;
   for (std::size_t i = 0; i < state_.size(); ++i) {
     const double r = state_.radius[i];
     const double m = grain_mass(r);
-    energy += 0.5 * m * (state_.vx[i] * state_.vx[i] + state_.vy[i] * state_.vy[i]) +
-              0.25 * m * r * r * state_.omega[i] * state_.omega[i];
+    const double vx = state_.vx[i] + half_dt * force_x_[i] / m;
+    const double vy = state_.vy[i] + half_dt * force_y_[i] / m;
+    const double omega = state_.omega[i] + half_dt * torque_[i] / grain_inertia(r);
+    energy += 0.5 * m * (vx * vx + vy * vy) + 0.5 * grain_inertia(r) * omega * omega;
   }
   return energy;
 }
@@ -365,16 +370,11 @@ double Rev::elastic_energy() const {
 
 double Rev::contact_energy(bool with_cohesion) const {
   const ContactMaterial& mat = state_.material;
-  const Eigen::Matrix2d& h = state_.h;
   double energy = 0.0;
   for (std::size_t k = 0; k < state_.pair_first.size(); ++k) {
     if (!(state_.pair_flags[k] & kTouching)) continue;
     const std::uint32_t i = state_.pair_first[k], j = state_.pair_second[k];
-    double dsx = state_.sx[j] - state_.sx[i], dsy = state_.sy[j] - state_.sy[i];
-    dsx -= std::nearbyint(dsx);
-    dsy -= std::nearbyint(dsy);
-    const Eigen::Vector2d l = h * Eigen::Vector2d(dsx, dsy);
-    const double overlap = state_.radius[i] + state_.radius[j] - l.norm();
+    const double overlap = state_.radius[i] + state_.radius[j] - branch(i, j).norm();
     if (overlap <= 0.0) continue;
     energy += 0.5 * mat.normal_stiffness * overlap * overlap;
     if (mat.tangential_stiffness > 0.0)

@@ -74,6 +74,7 @@ RevConfig parse_rev_config(const std::string& yaml_text, const std::string& orig
       {"stress_tolerance", number(prep.stress_tolerance)},
       {"unbalanced_force_tolerance", number(prep.unbalanced_force_tolerance)},
       {"kinetic_tolerance", number(prep.kinetic_tolerance)},
+      {"servo_periods", number(prep.servo_periods)},
       {"max_steps",
        [&](const YAML::Node& n, const std::string& k) {
          prep.max_steps = read_scalar<std::uint64_t>(n, origin, k, "a positive integer");
@@ -131,6 +132,8 @@ void validate(const RevConfig& c, const std::string& origin) {
           "a positive value");
   require(p.kinetic_tolerance > 0.0, "preparation.kinetic_tolerance", "a positive value");
   require(p.max_steps > 0, "preparation.max_steps", "a positive integer");
+  require(p.servo_periods >= 0.01 && p.servo_periods <= 100.0, "preparation.servo_periods",
+          "a value in [0.01, 100]");
 }
 
 RevConfig load_rev_config(const std::string& path) {
@@ -153,7 +156,8 @@ std::string to_yaml(const RevConfig& c) {
       << "\n  stress_tolerance: " << c.preparation.stress_tolerance
       << "\n  unbalanced_force_tolerance: " << c.preparation.unbalanced_force_tolerance
       << "\n  kinetic_tolerance: " << c.preparation.kinetic_tolerance
-      << "\n  max_steps: " << c.preparation.max_steps << "\n";
+      << "\n  max_steps: " << c.preparation.max_steps
+      << "\n  servo_periods: " << c.preparation.servo_periods << "\n";
   return out.str();
 }
 

@@ -11,6 +11,7 @@
 
 #include "cli.hpp"
 #include "femdem/dem/error.hpp"
+#include "femdem/dem/load_path.hpp"
 #include "femdem/dem/measures.hpp"
 #include "femdem/dem/rev.hpp"
 #include "femdem/dem/rev_io.hpp"
@@ -130,55 +131,24 @@ int main(int argc, char** argv) {
       args.usage_error("--inertial-number must be in (0, 0.1]");
     if (!(every > 0.0)) args.usage_error("--output-every must be positive");
     if (!(strain >= 0.0 && strain < 5.0)) args.usage_error("--strain must be in [0, 5)");
-    const double rate = inertial;  // a = 1, rho = 1, sigma2 = 1
-    const double dt = rev.state().time_step;
     const auto start = std::chrono::steady_clock::now();
     auto wall = [&] {
       return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     };
     std::unique_ptr<CsvWriter> csv;
     if (args.has("--csv")) csv = std::make_unique<CsvWriter>(args.get("--csv"));
-    if (csv) csv->write(rev, 0.0);
-
+    auto observe = [&](const Rev& r) {
+      if (csv) csv->write(r, wall());
+    };
     if (path_name == "biaxial" || path_name == "isotropic" || path_name == "shear") {
-      CellControl control = path_name == "biaxial"     ? CellControl::biaxial(rate, 1.0)
-                            : path_name == "isotropic" ? CellControl::isotropic_strain(rate)
-                                                       : CellControl::simple_shear(rate, 1.0);
-      control.servo_periods = args.number("--servo-periods");
-      // The reported strain is engineering (1 - F11, or F21 for shear): the imposed rate is
-      // corrected every few steps so that it grows linearly in time at the requested rate.
-      auto progress = [&] {
-        const Eigen::Matrix2d f = deformation_gradient(rev.state());
-        return path_name == "shear" ? f(1, 0) : 1.0 - f(0, 0);
-      };
-      const std::uint64_t correct_every = 50;
-      double next_output = every;
-      while (progress() < strain - 0.5 * rate * dt) {
-        const Eigen::Matrix2d f = deformation_gradient(rev.state());
-        if (path_name != "shear") {
-          control.strain_rate[0] = -rate / f(0, 0);
-          if (path_name == "isotropic") control.strain_rate[1] = -rate / f(1, 1);
-        }
-        const double left = (strain - progress()) / (rate * dt);
-        rev.advance(control, std::min<std::uint64_t>(
-                                 correct_every, std::max<std::uint64_t>(1, std::llround(left))));
-        if (progress() >= next_output - 0.5 * rate * dt) {
-          if (csv) csv->write(rev, wall());
-          next_output += every;
-        }
-      }
+      PathOptions options;
+      options.rate = inertial;  // a = 1, rho = 1, sigma2 = 1: strain rate = inertial number
+      options.final_strain = strain;
+      options.output_every = every;
+      options.servo_periods = args.number("--servo-periods");
+      run_path(rev, path_kind(path_name), options, observe);
     } else {
-      const std::vector<Eigen::Matrix2d> points = load_f_path(path_name);
-      for (const Eigen::Matrix2d& target : points) {
-        const Eigen::Matrix2d from = deformation_gradient(rev.state());
-        const double span = (target - from).cwiseAbs().maxCoeff();
-        const int pieces = std::max(1, static_cast<int>(std::ceil(span / every - 1e-9)));
-        for (int p = 1; p <= pieces; ++p) {
-          const Eigen::Matrix2d goal = from + (target - from) * (double(p) / pieces);
-          rev.deform_to(goal, span / pieces / rate);
-          if (csv) csv->write(rev, wall());
-        }
-      }
+      run_deformation_path(rev, load_f_path(path_name), inertial, every, observe);
     }
     if (csv) csv->close();
     if (args.has("--out")) save_rev(args.get("--out"), rev.state());

@@ -46,6 +46,11 @@ class Rev {
   // Forces are those at the current positions (evaluated on construction and after each step).
   const Eigen::VectorXd& force_x() const { return force_x_; }
   const Eigen::VectorXd& force_y() const { return force_y_; }
+  const Eigen::VectorXd& torque() const { return torque_; }
+  // Minimum-image branch vector x_j - x_i.
+  Eigen::Vector2d branch(std::uint32_t i, std::uint32_t j) const;
+  // Number of touching contacts at the last force evaluation.
+  std::size_t touching_contacts() const { return touching_; }
 
   // Move the energy ledger's origin here (work and dissipations to zero).
   void reset_energy_ledger();
@@ -62,11 +67,14 @@ class Rev {
                               const Eigen::Matrix2d* next_h);
   Eigen::Matrix2d servo_velocity_gradient(const CellControl& control);
   void maybe_rebuild_neighbours();
+  void rebuild_neighbour_list();
+  void refresh_pair_damping();
   void maybe_reduce_lattice();
   double contact_energy(bool with_cohesion) const;
 
   RevState state_;
   Eigen::VectorXd force_x_, force_y_, torque_;
+  std::vector<double> pair_damping_;  // damping coefficient per pair, derived from the radii
   Eigen::Matrix2d contact_stress_ = Eigen::Matrix2d::Zero();
   double contact_force_sum_ = 0.0;     // sum of |f| over touching contacts
   double branch_stiffness_sum_ = 0.0;  // sum of kn |l|^2 over touching contacts (servo gain)

@@ -13,6 +13,7 @@ struct PreparationConfig {
   double unbalanced_force_tolerance = 2e-3;
   double kinetic_tolerance = 1e-5;  // kinetic / elastic energy
   std::uint64_t max_steps = 4'000'000;
+  double servo_periods = 0.3;  // stress servo time constant, in elastic wave periods
 };
 
 struct RevConfig {
