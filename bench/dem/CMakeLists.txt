@@ -1,0 +1,4 @@
+# dem-bench: time the DEM step of one REV on one core (docs/benchmarks.md).
+add_executable(dem-bench dem_bench.cpp)
+target_include_directories(dem-bench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../../tools/common)
+target_link_libraries(dem-bench PRIVATE femdem::dem)
