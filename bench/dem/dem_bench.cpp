@@ -59,6 +59,8 @@ int main(int argc, char** argv) {
   args.option("--repeats", "R", "timed repeats (best and median reported)", "5");
   args.option("--rate", "r", "axial compression rate of the biaxial test (REV units)", "1e-3");
   args.option("--chunks", "k", "contacts are counted between k chunks of a timed run", "10");
+  args.option("--energy-ledger", "on|off",
+              "per-contact energy bookkeeping (off in the Gauss-point REVs of the coupling)", "on");
   args.parse(argc, argv);
   const long long steps = args.integer("--steps");
   const long long warmup = args.integer("--warmup");
@@ -70,7 +72,11 @@ int main(int argc, char** argv) {
   if (repeats < 1) args.usage_error("--repeats must be at least 1");
   if (chunks < 1 || chunks > steps) args.usage_error("--chunks must be in [1, steps]");
   try {
-    Rev rev(load_rev(args.required("--rev")));
+    RevState initial = load_rev(args.required("--rev"));
+    const std::string ledger = args.get("--energy-ledger");
+    if (ledger != "on" && ledger != "off") args.usage_error("--energy-ledger expects on or off");
+    initial.track_energy = ledger == "on";
+    Rev rev(initial);
     const CellControl control = CellControl::biaxial(rate, 1.0);
     const auto warm_start = std::chrono::steady_clock::now();
     rev.advance(control, static_cast<std::uint64_t>(warmup));

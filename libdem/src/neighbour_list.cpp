@@ -1,6 +1,7 @@
 #include "neighbour_list.hpp"
 
 #include <algorithm>
+#include <limits>
 #include <cmath>
 #include <numeric>
 #include <sstream>
@@ -117,8 +118,8 @@ void build_neighbour_list(RevState& state, double max_radius) {
   ++state.list_builds;
 }
 
-bool neighbour_list_stale(const RevState& state, double max_radius) {
-  if (state.build_sx.size() != state.size()) return true;
+double max_displacement_since_build(const RevState& state) {
+  if (state.build_sx.size() != state.size()) return std::numeric_limits<double>::infinity();
   const Eigen::Matrix2d& h = state.h;
   double max_move2 = 0.0;
   for (std::size_t i = 0; i < state.size(); ++i) {
@@ -128,10 +129,15 @@ bool neighbour_list_stale(const RevState& state, double max_radius) {
     const double dy = h(1, 0) * dsx + h(1, 1) * dsy;
     max_move2 = std::max(max_move2, dx * dx + dy * dy);
   }
+  return std::sqrt(max_move2);
+}
+
+bool neighbour_list_stale(const RevState& state, double max_radius) {
+  if (state.build_sx.size() != state.size()) return true;
   // Affine change of every branch vector since the build: |(h h_b^-1 - I) l| <= ||.||_F |l|.
-  const double strain = (h * state.build_h.inverse() - Eigen::Matrix2d::Identity()).norm();
+  const double strain = (state.h * state.build_h.inverse() - Eigen::Matrix2d::Identity()).norm();
   const double cutoff_max = 2.0 * max_radius + state.skin;
-  return 2.0 * std::sqrt(max_move2) + strain * cutoff_max >= state.skin;
+  return 2.0 * max_displacement_since_build(state) + strain * cutoff_max >= state.skin;
 }
 
 bool reduce_lattice(RevState& state) {

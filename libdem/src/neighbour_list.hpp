@@ -18,6 +18,8 @@ void build_neighbour_list(RevState& state, double max_radius);
 
 // True when some pair not in the list could have come into contact since the build.
 bool neighbour_list_stale(const RevState& state, double max_radius);
+// Largest displacement of a grain since the build, measured in the current cell.
+double max_displacement_since_build(const RevState& state);
 
 // Gauss-Lagrange reduction of the cell vectors. Returns true (and updates h, remap, s) if the
 // cell was remapped to an equivalent less skewed one.

@@ -66,6 +66,15 @@ void Rev::set_state(const RevState& state) {
       state_.pair_flags.size() != state_.pair_first.size() || state_.build_sx.size() != n)
     detail::build_neighbour_list(state_, max_radius_);
   refresh_pair_damping();
+  build_h_inverse_ = state_.build_h.inverse();
+  motion_bound_ = detail::max_displacement_since_build(state_);
+  inverse_mass_.resize(n);
+  inverse_inertia_.resize(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const double r = state_.radius[i];
+    inverse_mass_[i] = 1.0 / grain_mass(r);
+    inverse_inertia_[i] = 2.0 * inverse_mass_[i] / (r * r);
+  }
   evaluate_forces();
 }
 
@@ -96,6 +105,14 @@ void Rev::evaluate_forces() {
 // sorted half list; forces accumulate in list order, so the sums do not depend on when the list
 // was built (non-touching pairs add nothing).
 void Rev::compute_forces() {
+  if (state_.track_energy)
+    contact_loop<true>();
+  else
+    contact_loop<false>();
+}
+
+template <bool kTrackEnergy>
+void Rev::contact_loop() {
   force_x_.setZero();
   force_y_.setZero();
   torque_.setZero();
@@ -124,11 +141,22 @@ void Rev::compute_forces() {
 
   double s00 = 0, s01 = 0, s10 = 0, s11 = 0;
   double branch_sum = 0, friction_loss = 0, damping_loss = 0, breakage = 0;
-  std::size_t touching = 0;
   std::uint64_t broken_sliding = 0, broken_opening = 0;
 
+  std::size_t touching = 0;
+  // The list is sorted by first grain: its force and torque are summed in registers and stored
+  // once per run of pairs (no store-to-load chain through memory from one pair to the next).
+  std::uint32_t current = pairs ? first[0] : 0;
+  double fx_current = 0.0, fy_current = 0.0, tq_current = 0.0;
   for (std::size_t k = 0; k < pairs; ++k) {
     const std::uint32_t i = first[k], j = second[k];
+    if (i != current) {
+      fx[current] += fx_current;
+      fy[current] += fy_current;
+      tq[current] += tq_current;
+      fx_current = fy_current = tq_current = 0.0;
+      current = i;
+    }
     const double dsx = detail::minimum_image(sx[j] - sx[i]);
     const double dsy = detail::minimum_image(sy[j] - sy[i]);
     const double lx = h00 * dsx + h01 * dsy;
@@ -162,19 +190,26 @@ void Rev::compute_forces() {
     const double fyk = c.normal_force * ny + c.tangential_force * nx;
     fx[j] += fxk;
     fy[j] += fyk;
-    fx[i] -= fxk;
-    fy[i] -= fyk;
-    tq[i] -= r[i] * c.tangential_force;
+    fx_current -= fxk;
+    fy_current -= fyk;
+    tq_current -= r[i] * c.tangential_force;
     tq[j] -= r[j] * c.tangential_force;
     s00 += fxk * lx;
     s01 += fxk * ly;
     s10 += fyk * lx;
     s11 += fyk * ly;
     branch_sum += d2;
-    friction_loss += c.friction_loss;
-    breakage += c.breakage_energy;
-    damping_loss += damping[k] * normal_velocity * normal_velocity * dt;
+    if constexpr (kTrackEnergy) {
+      friction_loss += c.friction_loss;
+      breakage += c.breakage_energy;
+      damping_loss += damping[k] * normal_velocity * normal_velocity * dt;
+    }
     ++touching;
+  }
+  if (pairs) {
+    fx[current] += fx_current;
+    fy[current] += fy_current;
+    tq[current] += tq_current;
   }
   const double inv_area = 1.0 / std::abs(state_.h.determinant());
   contact_stress_ << -s00 * inv_area, -s01 * inv_area, -s10 * inv_area, -s11 * inv_area;
@@ -190,6 +225,8 @@ void Rev::compute_forces() {
 void Rev::rebuild_neighbour_list() {
   detail::build_neighbour_list(state_, max_radius_);
   refresh_pair_damping();
+  build_h_inverse_ = state_.build_h.inverse();
+  motion_bound_ = 0.0;
 }
 
 void Rev::refresh_pair_damping() {
@@ -244,13 +281,21 @@ void Rev::update_cell_and_grains(const Eigen::Matrix2d& next_velocity_gradient,
   const Eigen::Matrix2d mean_l = 0.5 * (state_.velocity_gradient + next_velocity_gradient);
   state_.energy.work_on_cell += area * (contact_stress_.cwiseProduct(mean_l)).sum() * dt;
 
-  // Kick.
+  // Kick, with the per-grain inverse mass and inertia of the workspace.
+  double* __restrict vx = state_.vx.data();
+  double* __restrict vy = state_.vy.data();
+  double* __restrict omega = state_.omega.data();
+  double* __restrict sx = state_.sx.data();
+  double* __restrict sy = state_.sy.data();
+  const double* __restrict fx = force_x_.data();
+  const double* __restrict fy = force_y_.data();
+  const double* __restrict tq = torque_.data();
+  const double* __restrict inv_mass = inverse_mass_.data();
+  const double* __restrict inv_inertia = inverse_inertia_.data();
   for (std::size_t i = 0; i < n; ++i) {
-    const double r = state_.radius[i];
-    const double inv_mass = 1.0 / grain_mass(r);
-    state_.vx[i] += dt * force_x_[i] * inv_mass;
-    state_.vy[i] += dt * force_y_[i] * inv_mass;
-    state_.omega[i] += dt * torque_[i] * (2.0 * inv_mass / (r * r));
+    vx[i] += dt * fx[i] * inv_mass[i];
+    vy[i] += dt * fy[i] * inv_mass[i];
+    omega[i] += dt * tq[i] * inv_inertia[i];
   }
   // Drift: cell, then grains in reduced coordinates with the mid-step cell.
   const Eigen::Matrix2d h_next =
@@ -260,10 +305,15 @@ void Rev::update_cell_and_grains(const Eigen::Matrix2d& next_velocity_gradient,
   state_.velocity_gradient = next_velocity_gradient;
   const double m00 = mid_inverse(0, 0) * dt, m01 = mid_inverse(0, 1) * dt,
                m10 = mid_inverse(1, 0) * dt, m11 = mid_inverse(1, 1) * dt;
+  double max_speed2 = 0.0;
   for (std::size_t i = 0; i < n; ++i) {
-    state_.sx[i] = detail::wrap_unit(state_.sx[i] + m00 * state_.vx[i] + m01 * state_.vy[i]);
-    state_.sy[i] = detail::wrap_unit(state_.sy[i] + m10 * state_.vx[i] + m11 * state_.vy[i]);
+    sx[i] = detail::wrap_unit(sx[i] + m00 * vx[i] + m01 * vy[i]);
+    sy[i] = detail::wrap_unit(sy[i] + m10 * vx[i] + m11 * vy[i]);
+    max_speed2 = std::max(max_speed2, vx[i] * vx[i] + vy[i] * vy[i]);
   }
+  // Bound on how far any grain moved since the list was built (1 % margin for the change of
+  // cell between h_mid and h in the exact test).
+  motion_bound_ += 1.01 * std::sqrt(max_speed2) * dt;
   state_.time += dt;
   ++state_.steps;
   maybe_reduce_lattice();
@@ -277,7 +327,17 @@ void Rev::maybe_reduce_lattice() {
 }
 
 void Rev::maybe_rebuild_neighbours() {
-  if (detail::neighbour_list_stale(state_, max_radius_)) rebuild_neighbour_list();
+  // Cheap test first: the accumulated speed bound and the affine strain since the build. Only
+  // when it cannot exclude a new contact is the exact per-grain test run; it decides, and its
+  // measured displacement replaces the bound. (When the list is rebuilt does not change the
+  // results: forces add up in sorted pair order and non-touching pairs add nothing.)
+  const double strain = (state_.h * build_h_inverse_ - Eigen::Matrix2d::Identity()).norm();
+  const double cutoff_max = 2.0 * max_radius_ + state_.skin;
+  if (2.0 * motion_bound_ + strain * cutoff_max < state_.skin) return;
+  if (detail::neighbour_list_stale(state_, max_radius_))
+    rebuild_neighbour_list();
+  else
+    motion_bound_ = detail::max_displacement_since_build(state_);
 }
 
 void Rev::advance(const CellControl& control, std::uint64_t steps) {

@@ -200,7 +200,8 @@ void write_rev_state(long long location_id, const RevState& s) {
                                             s.remaps,
                                             s.cemented_at_reference,
                                             s.broken_by_sliding,
-                                            s.broken_by_opening};
+                                            s.broken_by_opening,
+                                            s.track_energy ? 1u : 0u};
   write_vector(g, "counters", counters);
 }
 
@@ -240,13 +241,14 @@ RevState read_rev_state(long long location_id, const std::string& where) {
   s.time = v[7];
   s.energy = EnergyLedger{v[8], v[9], v[10], v[11], v[12], v[13]};
   s.controller.integral = Eigen::Vector3d(v[14], v[15], v[16]);
-  const std::vector<std::uint64_t> c = read_exact<std::uint64_t>(g, "counters", 6, where);
+  const std::vector<std::uint64_t> c = read_exact<std::uint64_t>(g, "counters", 7, where);
   s.steps = c[0];
   s.list_builds = c[1];
   s.remaps = c[2];
   s.cemented_at_reference = c[3];
   s.broken_by_sliding = c[4];
   s.broken_by_opening = c[5];
+  s.track_energy = c[6] != 0;
   // Structural checks: indices in range and sorted, finite numbers, a proper cell.
   for (std::size_t k = 0; k < pairs; ++k) {
     if (s.pair_first[k] >= s.pair_second[k] || s.pair_second[k] >= n ||

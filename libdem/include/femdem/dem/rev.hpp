@@ -63,6 +63,8 @@ class Rev {
 
  private:
   void compute_forces();
+  template <bool kTrackEnergy>
+  void contact_loop();
   void update_cell_and_grains(const Eigen::Matrix2d& next_velocity_gradient,
                               const Eigen::Matrix2d* next_h);
   Eigen::Matrix2d servo_velocity_gradient(const CellControl& control);
@@ -75,6 +77,11 @@ class Rev {
   RevState state_;
   Eigen::VectorXd force_x_, force_y_, torque_;
   std::vector<double> pair_damping_;  // damping coefficient per pair, derived from the radii
+  std::vector<double> inverse_mass_, inverse_inertia_;  // per grain, derived from the radii
+  Eigen::Matrix2d build_h_inverse_ = Eigen::Matrix2d::Identity();
+  double motion_bound_ = 0.0;
+  std::vector<std::uint32_t> touching_pairs_;  // pass-1 output of the contact loop  // upper bound
+                                               // of any grain's displacement since the build
   Eigen::Matrix2d contact_stress_ = Eigen::Matrix2d::Zero();
   double contact_force_sum_ = 0.0;     // sum of |f| over touching contacts
   double branch_stiffness_sum_ = 0.0;  // sum of kn |l|^2 over touching contacts (servo gain)

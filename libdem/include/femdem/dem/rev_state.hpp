@@ -75,6 +75,8 @@ struct RevState {
   std::uint64_t broken_by_sliding = 0;
   std::uint64_t broken_by_opening = 0;
 
+  // The energy ledger costs ~10 % of a step; Gauss-point REVs of the coupling switch it off.
+  bool track_energy = true;
   EnergyLedger energy;
   ControllerMemory controller;
 
