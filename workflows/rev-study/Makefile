@@ -7,13 +7,15 @@ BUILD ?= ../../build
 BIN := $(abspath $(BUILD))/bin
 PYTHON ?= /usr/bin/python3
 JOBS ?= 2
+OUT ?= out
+OUT_QUICK ?= out-quick
 
 .PHONY: all full quick clean
 all: full
 full:
-	$(PYTHON) rev_study.py --bin $(BIN) --out out --grains 400 --seeds 1 2 3 4 5 --jobs $(JOBS)
+	$(PYTHON) rev_study.py --bin $(BIN) --out $(OUT) --grains 400 --seeds 1 2 3 4 5 --jobs $(JOBS)
 quick:
-	$(PYTHON) rev_study.py --bin $(BIN) --out out-quick --grains 100 --seeds 1 2 3 \
+	$(PYTHON) rev_study.py --bin $(BIN) --out $(OUT_QUICK) --grains 100 --seeds 1 2 3 \
 	  --inertial 2e-3 1e-3 5e-4 --dt-fractions 0.1 0.2 0.3 --strain 0.04 --jobs $(JOBS)
 clean:
 	rm -rf out out-quick

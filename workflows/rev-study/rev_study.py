@@ -130,9 +130,14 @@ def main():
         f.write(f"## Error against run time (reference: dt_fraction {f_ref}, I = {i_ref}; mean over seeds)\n\n")
         f.write(f"Seed-to-seed scatter of the peak at the default setting: {scatter:.3f} "
                 f"(relative {scatter / np.mean(def_peaks):.3f}).\n\n")
-        f.write("| dt_fraction | inertial number | mean peak q/sigma2 | peak error | curve error (rel. L2) | wall s |\n|---|---|---|---|---|---|\n")
+        ref_mean = np.mean(ref_peaks)
+        f.write(f"Standard error of a {len(a.seeds)}-seed mean peak: {scatter / np.sqrt(len(a.seeds)):.3f}: "
+                "a bias of the mean peak below it is not resolved by this study.\n\n")
+        f.write("| dt_fraction | inertial number | mean peak q/sigma2 | bias of the mean peak | per-seed peak error | per-seed curve error (rel. L2) | wall s per run |\n|---|---|---|---|---|---|---|\n")
         for t in table:
-            f.write(f"| {t['dt_fraction']} | {t['inertial']:g} | {t['peak']:.3f} | {t['peak_error']:.4f} | {t['curve_error']:.4f} | {t['wall_s']:.2f} |\n")
+            f.write(f"| {t['dt_fraction']} | {t['inertial']:g} | {t['peak']:.3f} | {abs(t['peak'] - ref_mean) / ref_mean:.4f} | {t['peak_error']:.4f} | {t['curve_error']:.4f} | {t['wall_s']:.2f} |\n")
+        f.write("\nPer-seed errors compare trajectories of the same packing: past the peak a granular REV is chaotic, so they "
+                "measure sensitivity as much as accuracy; the bias of the mean is the accuracy.\n")
     print(open(os.path.join(a.out, "summary.md")).read())
 
     import matplotlib
