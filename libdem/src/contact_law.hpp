@@ -23,24 +23,35 @@ struct ContactStep {
   double breakage_energy;   // jump term of the cohesion potential when the cement breaks
 };
 
+// The material constants the law uses, combined once per step rather than once per contact.
+struct ContactConstants {
+  explicit ContactConstants(const ContactMaterial& m, double dt)
+      : normal_stiffness(m.normal_stiffness),
+        tangential_stiffness(m.tangential_stiffness),
+        tangential_step(m.tangential_stiffness * dt),
+        friction_stiffness(m.friction * m.normal_stiffness),
+        cohesion_force(m.cohesion_force),
+        half_inverse_kt(m.tangential_stiffness > 0.0 ? 0.5 / m.tangential_stiffness : 0.0) {}
+  double normal_stiffness, tangential_stiffness, tangential_step, friction_stiffness,
+      cohesion_force, half_inverse_kt;
+};
+
 // overlap > 0; velocities are those of the contact point of 2 relative to 1.
-inline ContactStep contact_step(const ContactMaterial& m, double overlap, double normal_velocity,
+inline ContactStep contact_step(const ContactConstants& m, double overlap, double normal_velocity,
                                 double tangential_velocity, double damping_coefficient,
-                                double tangential_before, std::uint8_t flags_before, double dt) {
+                                double tangential_before, std::uint8_t flags_before) {
   ContactStep out;
   out.flags = static_cast<std::uint8_t>((flags_before & kCemented) | kTouching);
   out.friction_loss = 0.0;
   out.breakage_energy = 0.0;
   const double elastic = m.normal_stiffness * overlap;
-  double ft = tangential_before - m.tangential_stiffness * tangential_velocity * dt;
-  const double limit = m.friction * elastic;
+  double ft = tangential_before - m.tangential_step * tangential_velocity;
+  const double limit = m.friction_stiffness * overlap;  // mu f_el
   if (std::abs(ft) > limit) {
     const double clipped = std::copysign(limit, ft);
     // Leapfrog pairs the force of step n with the motion around it, so the work of the slip is
     // trapezoidal in f_t: (f_before + f_after) (f_trial - f_after) / (2 kt).
-    if (m.tangential_stiffness > 0.0)
-      out.friction_loss =
-          0.5 * (tangential_before + clipped) * (ft - clipped) / m.tangential_stiffness;
+    out.friction_loss = (tangential_before + clipped) * (ft - clipped) * m.half_inverse_kt;
     ft = clipped;
     out.flags |= kSliding;
     if (out.flags & kCemented) {

@@ -136,27 +136,16 @@ void Rev::contact_loop() {
                h11 = state_.h(1, 1);
   const Eigen::Matrix2d& L = state_.velocity_gradient;
   const double l00 = L(0, 0), l01 = L(0, 1), l10 = L(1, 0), l11 = L(1, 1);
-  const ContactMaterial mat = state_.material;
   const double dt = state_.time_step;
+  const detail::ContactConstants constants(state_.material, dt);
 
   double s00 = 0, s01 = 0, s10 = 0, s11 = 0;
   double branch_sum = 0, friction_loss = 0, damping_loss = 0, breakage = 0;
   std::uint64_t broken_sliding = 0, broken_opening = 0;
 
   std::size_t touching = 0;
-  // The list is sorted by first grain: its force and torque are summed in registers and stored
-  // once per run of pairs (no store-to-load chain through memory from one pair to the next).
-  std::uint32_t current = pairs ? first[0] : 0;
-  double fx_current = 0.0, fy_current = 0.0, tq_current = 0.0;
   for (std::size_t k = 0; k < pairs; ++k) {
     const std::uint32_t i = first[k], j = second[k];
-    if (i != current) {
-      fx[current] += fx_current;
-      fy[current] += fy_current;
-      tq[current] += tq_current;
-      fx_current = fy_current = tq_current = 0.0;
-      current = i;
-    }
     const double dsx = detail::minimum_image(sx[j] - sx[i]);
     const double dsy = detail::minimum_image(sy[j] - sy[i]);
     const double lx = h00 * dsx + h01 * dsy;
@@ -181,8 +170,8 @@ void Rev::contact_loop() {
     const double normal_velocity = rvx * nx + rvy * ny;
     const double tangential_velocity = -rvx * ny + rvy * nx - (om[i] * r[i] + om[j] * r[j]);
     const detail::ContactStep c =
-        detail::contact_step(mat, rsum - dist, normal_velocity, tangential_velocity, damping[k],
-                             tangential[k], flags[k], dt);
+        detail::contact_step(constants, rsum - dist, normal_velocity, tangential_velocity,
+                             damping[k], tangential[k], flags[k]);
     broken_sliding += (flags[k] & kCemented) && !(c.flags & kCemented) ? 1 : 0;
     tangential[k] = c.tangential_force;
     flags[k] = c.flags;
@@ -190,9 +179,9 @@ void Rev::contact_loop() {
     const double fyk = c.normal_force * ny + c.tangential_force * nx;
     fx[j] += fxk;
     fy[j] += fyk;
-    fx_current -= fxk;
-    fy_current -= fyk;
-    tq_current -= r[i] * c.tangential_force;
+    fx[i] -= fxk;
+    fy[i] -= fyk;
+    tq[i] -= r[i] * c.tangential_force;
     tq[j] -= r[j] * c.tangential_force;
     s00 += fxk * lx;
     s01 += fxk * ly;
@@ -206,14 +195,9 @@ void Rev::contact_loop() {
     }
     ++touching;
   }
-  if (pairs) {
-    fx[current] += fx_current;
-    fy[current] += fy_current;
-    tq[current] += tq_current;
-  }
   const double inv_area = 1.0 / std::abs(state_.h.determinant());
   contact_stress_ << -s00 * inv_area, -s01 * inv_area, -s10 * inv_area, -s11 * inv_area;
-  branch_stiffness_sum_ = mat.normal_stiffness * branch_sum;
+  branch_stiffness_sum_ = constants.normal_stiffness * branch_sum;
   touching_ = touching;
   state_.energy.friction_dissipated += friction_loss;
   state_.energy.damping_dissipated += damping_loss;

@@ -71,12 +71,13 @@ TEST_CASE("tangential force grows with kt and saturates at mu f_el", "[contact]"
   ContactMaterial m;                                            // kn = kt = 1000, mu = 0.5, f_c = 1
   const double overlap = 2.05e-3, dt = 1e-3, slip_rate = 0.01;  // limit 1.025: not a multiple
   const double limit = m.friction * m.normal_stiffness * overlap;
+  const detail::ContactConstants constants(m, dt);
   double ft = 0.0;
   std::uint8_t flags = kTouching;  // cohesionless
   int first_sliding_step = -1;
   for (int step = 0; step < 200; ++step) {
     const detail::ContactStep c =
-        detail::contact_step(m, overlap, 0.0, slip_rate, 0.0, ft, flags, dt);
+        detail::contact_step(constants, overlap, 0.0, slip_rate, 0.0, ft, flags);
     const double trial = ft - m.tangential_stiffness * slip_rate * dt;
     if (std::abs(trial) <= limit) {
       CHECK(c.tangential_force == Approx(trial).epsilon(1e-14));
@@ -96,7 +97,7 @@ TEST_CASE("tangential force grows with kt and saturates at mu f_el", "[contact]"
   CHECK(first_sliding_step == expected);
   // The Coulomb test uses f_el only: cohesion and damping do not change the limit.
   const detail::ContactStep damped =
-      detail::contact_step(m, overlap, -5.0, slip_rate, 10.0, -limit, kTouching, dt);
+      detail::contact_step(constants, overlap, -5.0, slip_rate, 10.0, -limit, kTouching);
   CHECK(damped.tangential_force == Approx(-limit).epsilon(1e-14));
   CHECK(damped.normal_force == Approx(m.normal_stiffness * overlap + 50.0).epsilon(1e-14));
 }
@@ -104,21 +105,22 @@ TEST_CASE("tangential force grows with kt and saturates at mu f_el", "[contact]"
 TEST_CASE("cement adds a constant attraction and breaks for good on sliding", "[contact]") {
   ContactMaterial m;
   const double overlap = 5e-4, dt = 1e-3;
+  const detail::ContactConstants constants(m, dt);
   const detail::ContactStep held =
-      detail::contact_step(m, overlap, 0.0, 0.0, 0.0, 0.0, kTouching | kCemented, dt);
+      detail::contact_step(constants, overlap, 0.0, 0.0, 0.0, 0.0, kTouching | kCemented);
   CHECK(held.flags & kCemented);
   CHECK(held.normal_force == Approx(m.normal_stiffness * overlap - m.cohesion_force));
   CHECK(held.normal_force < 0.0);  // attractive
   // Slide it: the cement is lost in the very step, with no cohesion in the force.
   const detail::ContactStep slid =
-      detail::contact_step(m, overlap, 0.0, 1.0, 0.0, 0.0, kTouching | kCemented, dt);
+      detail::contact_step(constants, overlap, 0.0, 1.0, 0.0, 0.0, kTouching | kCemented);
   CHECK(slid.flags & kSliding);
   CHECK_FALSE(slid.flags & kCemented);
   CHECK(slid.normal_force == Approx(m.normal_stiffness * overlap));
   CHECK(slid.breakage_energy == Approx(-m.cohesion_force * overlap));
   // Irreversible: the next, non-sliding step stays cohesionless.
   const detail::ContactStep after =
-      detail::contact_step(m, overlap, 0.0, 0.0, 0.0, slid.tangential_force, slid.flags, dt);
+      detail::contact_step(constants, overlap, 0.0, 0.0, 0.0, slid.tangential_force, slid.flags);
   CHECK_FALSE(after.flags & kCemented);
   CHECK_FALSE(after.flags & kSliding);
 }

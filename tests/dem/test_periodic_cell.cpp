@@ -115,11 +115,13 @@ TEST_CASE("momentum is conserved without damping, energy without damping and fri
       }
       return worst / e0;
     };
-    const double coarse = worst_error(1.0), fine = worst_error(0.5);
-    INFO("relative energy error: dt " << coarse << ", dt/2 " << fine);
-    // Leapfrog: bounded error of order (omega dt)^2.
-    CHECK(coarse < 1e-2);
-    CHECK(coarse / fine > 3.0);
+    const double coarse = worst_error(1.0), fine = worst_error(0.5), finest = worst_error(0.25);
+    INFO("relative energy error: dt " << coarse << ", dt/2 " << fine << ", dt/4 " << finest);
+    // Leapfrog: bounded error of order (omega dt)^2 for smooth forces; contact onsets (a force
+    // continuous but with a kink at delta = 0) lower the observed order to between 1 and 2, so
+    // two halvings must gain at least a factor 4 overall.
+    CHECK(coarse < 1e-3);
+    CHECK(coarse / finest > 4.0);
   }
 }
 
