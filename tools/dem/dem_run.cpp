@@ -117,11 +117,16 @@ int main(int argc, char** argv) {
   args.option("--output-every", "x", "strain between CSV lines", "0.001");
   args.option("--servo-periods", "x",
               "closed-loop time constant of the stress servo, in elastic wave periods", "0.1");
+  args.option("--time-step-scale", "x",
+              "multiply the REV's time step (convergence studies on the same packing)", "1");
   args.option("--out", "run.h5", "final REV state");
   args.option("--csv", "run.csv", "time series (columns in docs/tools.md)");
   args.parse(argc, argv);
   try {
-    const RevState initial = load_rev(args.required("--rev"));
+    RevState initial = load_rev(args.required("--rev"));
+    const double dt_scale = args.number("--time-step-scale");
+    if (!(dt_scale > 0.0 && dt_scale <= 2.0)) args.usage_error("--time-step-scale must be in (0, 2]");
+    initial.time_step *= dt_scale;
     Rev rev(initial);
     const std::string path_name = args.get("--path");
     const double strain = args.number("--strain");

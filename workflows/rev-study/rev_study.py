@@ -33,11 +33,12 @@ def pack(bin_dir, out, grains, seed, p_star, dt_fraction):
     return h5
 
 
-def biaxial(bin_dir, rev, inertial, strain, tag):
-    out_csv = rev.replace(".h5", f"-I{inertial}.csv")
+def biaxial(bin_dir, rev, inertial, strain, tag, dt_scale=1.0):
+    out_csv = rev.replace(".h5", f"-I{inertial}-dt{dt_scale:g}.csv")
     start = time.perf_counter()
     run([f"{bin_dir}/dem-run", "--rev", rev, "--path", "biaxial", "--strain", str(strain),
-         "--inertial-number", str(inertial), "--output-every", "0.0005", "--csv", out_csv])
+         "--inertial-number", str(inertial), "--output-every", "0.0005", "--csv", out_csv,
+         "--time-step-scale", str(dt_scale)])
     wall = time.perf_counter() - start
     d = np.genfromtxt(out_csv, delimiter=",", names=True)
     return dict(tag, csv=out_csv, wall_s=wall, peak=float(d["q_over_s2"].max()),
@@ -59,8 +60,10 @@ def main():
     dt_default = 0.2
     i_default = 1e-3
 
-    # Preparations: cohesive REVs for every dt fraction, and cohesionless ones at the default.
-    preps = [(s, 1.0, f) for s in a.seeds for f in a.dt_fractions] + [(s, 0.0, dt_default) for s in a.seeds]
+    # Preparations at the default time step, cohesive and cohesionless (the same packings). The
+    # time-step sweep loads the same packings with a scaled time step (dem-run
+    # --time-step-scale): it measures the numerics of the loading, not a change of sample.
+    preps = [(s, 1.0, dt_default) for s in a.seeds] + [(s, 0.0, dt_default) for s in a.seeds]
     with cf.ThreadPoolExecutor(a.jobs) as pool:
         revs = dict(zip(preps, pool.map(lambda p: pack(a.bin, a.out, a.grains, *p), preps)))
 
@@ -70,10 +73,10 @@ def main():
             jobs.append((revs[(s, 1.0, dt_default)], inertial, dict(seed=s, p_star=1.0, dt_fraction=dt_default, inertial=inertial, study="inertial_number")))
         for f in a.dt_fractions:  # dt sweep at the smallest inertial number and at the default
             for inertial in sorted({min(a.inertial), i_default}):
-                jobs.append((revs[(s, 1.0, f)], inertial, dict(seed=s, p_star=1.0, dt_fraction=f, inertial=inertial, study="dt_fraction")))
+                jobs.append((revs[(s, 1.0, dt_default)], inertial, dict(seed=s, p_star=1.0, dt_fraction=f, inertial=inertial, study="dt_fraction")))
         jobs.append((revs[(s, 0.0, dt_default)], i_default, dict(seed=s, p_star=0.0, dt_fraction=dt_default, inertial=i_default, study="cohesion")))
     with cf.ThreadPoolExecutor(a.jobs) as pool:
-        results = list(pool.map(lambda j: biaxial(a.bin, j[0], j[1], a.strain, j[2]), jobs))
+        results = list(pool.map(lambda j: biaxial(a.bin, j[0], j[1], a.strain, j[2], j[2]["dt_fraction"] / dt_default), jobs))
 
     # De-duplicate identical settings (the default appears in two sweeps).
     unique = {}
