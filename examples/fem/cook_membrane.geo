@@ -1,0 +1,20 @@
+// Cook's membrane, 16 x 16 Q8 (tapered panel clamped on the left, sheared on the right).
+Point(1) = {0, 0, 0};
+Point(2) = {48, 44, 0};
+Point(3) = {48, 60, 0};
+Point(4) = {0, 44, 0};
+Line(1) = {1, 2};
+Line(2) = {2, 3};
+Line(3) = {3, 4};
+Line(4) = {4, 1};
+Curve Loop(1) = {1, 2, 3, 4};
+Plane Surface(1) = {1};
+Transfinite Curve{1, 2, 3, 4} = 17;
+Transfinite Surface{1};
+Recombine Surface{1};
+Mesh.ElementOrder = 2;
+Mesh.SecondOrderIncomplete = 1;
+Physical Curve("clamped") = {4};
+Physical Curve("loaded") = {2};
+Physical Point("tip") = {3};
+Physical Surface("membrane") = {1};

@@ -1,0 +1,75 @@
+#pragma once
+// Loads of a loading stage: imposed displacements, follower pressure, body force.
+#include <array>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "femdem/fem/element.hpp"
+#include "femdem/fem/types.hpp"
+
+namespace femdem::fem {
+
+/// One component of an imposed displacement, as an increment from the stage start:
+/// u(tau) = u(stage start) + total * tau / duration + rate * tau.
+/// An active component with total = rate = 0 holds the nodes where they are.
+struct ImposedComponent {
+  bool active = false;
+  double total = 0.0;
+  double rate = 0.0;
+};
+
+/// Imposed displacement on every node of a physical group (dimension 0, 1 or 2).
+struct ImposedDisplacement {
+  std::string group;
+  std::array<ImposedComponent, 2> component;  ///< x, y
+};
+
+/// Imposed displacement of one node and component: u(tau) = u(stage start) + increment(tau).
+/// Used for non-uniform fields (e.g. a prescribed rotation of the whole boundary).
+struct ImposedNodeDisplacement {
+  int node = 0;
+  int component = 0;
+  std::function<double(double tau)> increment;
+};
+
+/// Pressure on a 1D group, positive in compression (it pushes against the outward normal),
+/// p(tau) = start + (end - start) tau / duration. In large-strain mode it follows the
+/// deformed boundary and contributes its load stiffness to the Newton tangent.
+struct PressureLoad {
+  std::string group;
+  double start = 0.0, end = 0.0;
+};
+
+/// Dead traction per unit reference length on a 1D group,
+/// t(tau) = start + (end - start) tau / duration.
+struct TractionLoad {
+  std::string group;
+  Vec2 start = Vec2::Zero(), end = Vec2::Zero();
+};
+
+/// Dead body force per unit reference area on a 2D group (empty group: the whole mesh).
+struct BodyForce {
+  std::string group;
+  Vec2 value = Vec2::Zero();
+};
+
+/// A loading stage: `increments` nominal increments over `duration`.
+struct Stage {
+  std::string name = "stage";
+  double duration = 1.0;
+  int increments = 1;
+  std::vector<ImposedDisplacement> displacements;
+  std::vector<ImposedNodeDisplacement> node_displacements;
+  std::vector<PressureLoad> pressures;
+  std::vector<TractionLoad> tractions;
+  std::vector<BodyForce> body_forces;
+};
+
+/// Nodal force of a pressure p on one boundary line with current node positions x (domain on
+/// the left of the node order), f_a = -p int N_a n ds, and optionally its derivative
+/// df/dx (2n x 2n, index 2a+i) for the load stiffness. Exact 3-point Gauss rule.
+void follower_pressure_force(LineType type, const std::vector<Vec2>& x, double p,
+                             Eigen::VectorXd& f, Eigen::MatrixXd* dfdx);
+
+}  // namespace femdem::fem

@@ -1,0 +1,118 @@
+#pragma once
+// Quasi-static Newton-Raphson solver: assembly, SparseLU with METIS ordering, line search,
+// step cutting, reactions.
+#include <functional>
+#include <iosfwd>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <Eigen/SparseCore>
+
+#include "femdem/fem/loads.hpp"
+#include "femdem/fem/material.hpp"
+#include "femdem/fem/mesh.hpp"
+
+namespace femdem::fem {
+
+/// When the tangent is recomputed and refactorized.
+enum class NewtonStrategy {
+  full,      ///< every iteration
+  modified,  ///< first iteration of every increment
+  initial    ///< first iteration of the stage's first increment only
+};
+NewtonStrategy newton_strategy_from_string(const std::string& name);
+std::string to_string(NewtonStrategy s);
+
+/// Fill-reducing ordering of the sparse LU factorization.
+enum class SparseOrdering {
+  metis,       ///< METIS_NodeND nested dissection applied as a renumbering of the free DOFs
+  eigen_metis  ///< Eigen::MetisOrdering<int> inside SparseLU (kept for comparison: far more fill)
+};
+
+struct NewtonOptions {
+  NewtonStrategy strategy = NewtonStrategy::full;
+  SparseOrdering ordering = SparseOrdering::metis;
+  double residual_tolerance = 1e-8;   ///< ||R_free|| <= tol * max(||f_int||, ||f_ext||)
+  double absolute_tolerance = 1e-12;  ///< or ||R_free|| <= this
+  double energy_tolerance = 0.0;      ///< if > 0: also |du.R| <= tol * |du0.R0|
+  int max_iterations = 25;
+  bool line_search = true;
+  int line_search_max = 6;          ///< halvings of the step
+  double cut_factor = 0.5;          ///< dt *= cut_factor on divergence
+  double grow_factor = 1.5;         ///< dt *= grow_factor after an easy increment
+  int easy_iterations = 4;          ///< an increment with at most this many is easy
+  double min_step_fraction = 1e-4;  ///< smallest dt relative to the nominal one
+  std::ostream* log = nullptr;      ///< per-iteration report if set
+};
+
+/// One Newton iteration: norms of the residual on free DOFs before the update, the energy
+/// |du.R| of the update and the line-search step taken.
+struct IterationReport {
+  int iteration = 0;
+  double residual_norm = 0.0;
+  double reference_force = 0.0;
+  double energy_norm = 0.0;
+  double step = 1.0;
+  /// Wall-clock seconds spent on this iteration's assembly (material + element loops),
+  /// factorization (0 when the previous one was reused) and triangular solves.
+  /// analysis_seconds: the symbolic analysis (METIS ordering), done once per stage.
+  double assembly_seconds = 0.0, analysis_seconds = 0.0, factorization_seconds = 0.0,
+         solve_seconds = 0.0;
+};
+
+struct IncrementReport {
+  int increment = 0;  ///< converged increments so far, over all stages
+  double time = 0.0, dt = 0.0;
+  int iterations = 0;
+  int cuts = 0;  ///< failed attempts before this one converged
+  std::vector<IterationReport> history;
+};
+
+/// Which material model serves a 2D physical group.
+struct MaterialAssignment {
+  std::string group;
+  std::shared_ptr<MaterialModel> model;
+};
+
+class StaticSolver {
+ public:
+  /// Every 2D group of the mesh needs an assignment (Error naming the group otherwise).
+  StaticSolver(const Mesh& mesh, Kinematics kinematics, std::vector<MaterialAssignment> materials,
+               NewtonOptions options = {});
+  ~StaticSolver();
+  StaticSolver(const StaticSolver&) = delete;
+  StaticSolver& operator=(const StaticSolver&) = delete;
+
+  using IncrementCallback = std::function<void(const IncrementReport&)>;
+  /// Runs a stage from the current state. Throws Error if the step has to be cut below
+  /// min_step_fraction; the state is then the last converged one.
+  void run_stage(const Stage& stage, const IncrementCallback& on_converged = {});
+
+  const Mesh& mesh() const;
+  Kinematics kinematics() const;
+  double time() const;
+  int increments() const;
+  /// Nodal displacements (2 per node, x then y), converged.
+  const Eigen::VectorXd& displacement() const;
+  /// Reaction force: sum over the group's nodes of f_int - f_ext (converged).
+  Vec2 reaction(const std::string& group) const;
+  Vec2 mean_displacement(const std::string& group) const;
+  /// Converged F and P at every Gauss point, element-major (element index, point index).
+  const std::vector<Mat2>& deformation_gradients() const;
+  const std::vector<Mat2>& stresses() const;
+  /// First Gauss point of each element in the arrays above (size elements + 1).
+  const std::vector<std::size_t>& point_offsets() const;
+  /// Names of per-point law outputs over all materials, and their values (NaN where a
+  /// material lacks the field).
+  std::vector<std::string> output_names() const;
+  std::vector<double> output(const std::string& field) const;
+  /// Current reference position of a Gauss point (for plots).
+  Vec2 point_position(std::size_t point) const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace femdem::fem

@@ -1,0 +1,690 @@
+// The quasi-static Newton-Raphson solver.
+#include <iostream>  // before MetisSupport, which forgets it
+#include <Eigen/MetisSupport>
+#include <Eigen/OrderingMethods>
+#include <Eigen/SparseLU>
+#include <metis.h>
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <cmath>
+#include <limits>
+#include <map>
+#include <ostream>
+
+#include "element_kernel.hpp"
+#include "femdem/fem/solver.hpp"
+
+namespace femdem::fem {
+
+NewtonStrategy newton_strategy_from_string(const std::string& name) {
+  if (name == "full") return NewtonStrategy::full;
+  if (name == "modified") return NewtonStrategy::modified;
+  if (name == "initial") return NewtonStrategy::initial;
+  throw Error("unknown Newton strategy '" + name + "' (expected full, modified or initial)");
+}
+
+std::string to_string(NewtonStrategy s) {
+  switch (s) {
+    case NewtonStrategy::full:
+      return "full";
+    case NewtonStrategy::modified:
+      return "modified";
+    case NewtonStrategy::initial:
+      return "initial";
+  }
+  return "?";
+}
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double seconds_since(Clock::time_point t0) {
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+// One material model with the elements and Gauss points it serves.
+struct MaterialBlock {
+  std::shared_ptr<MaterialModel> model;
+  std::vector<int> elements;
+  std::vector<std::size_t> points;  // global point indices, block order
+  std::vector<Mat2> F, P;
+  std::vector<Mat4> A;
+};
+
+// A prescribed DOF of the current stage: u = base + total * tau / duration + rate * tau
+// (+ increment(tau) for node-wise prescriptions).
+struct PrescribedDof {
+  int dof = 0;
+  double base = 0.0, total = 0.0, rate = 0.0;
+  std::function<double(double)> increment;
+};
+
+struct PressureEdge {
+  const BoundaryEdge* edge;
+  double start, end;
+};
+
+struct TractionEdge {
+  const BoundaryEdge* edge;
+  Vec2 start, end;
+};
+
+}  // namespace
+
+struct StaticSolver::Impl {
+  Mesh mesh;
+  Kinematics kinematics;
+  NewtonOptions options;
+  std::vector<detail::ElementGeometry> geometry;
+  std::vector<std::size_t> offsets;  // first point of each element
+  std::vector<int> element_of_point;
+  std::vector<MaterialBlock> blocks;
+  std::vector<int> block_of_element, block_offset_of_element;  // local index of first point
+
+  int n_dof = 0;
+  Eigen::VectorXd u, reaction_force;
+  std::vector<Mat2> F_conv, P_conv, F_trial, P_trial;
+  double time = 0.0;
+  int increments = 0;
+
+  // Stage data.
+  const Stage* stage = nullptr;
+  std::vector<int> free_of_dof;
+  int n_free = 0;
+  std::vector<PrescribedDof> prescribed;
+  std::vector<PressureEdge> pressure_edges;
+  std::vector<TractionEdge> traction_edges;
+  std::vector<std::pair<int, Vec2>> body_elements;  // element, force per area
+  Eigen::SparseMatrix<double> K;
+  std::vector<std::vector<int>> slots;  // per element: (2n)^2 value indices, -1 if constrained
+  // With SparseOrdering::metis the free DOFs are numbered in METIS nested-dissection order, so
+  // the factorization needs no further ordering.
+  Eigen::SparseLU<Eigen::SparseMatrix<double>, Eigen::NaturalOrdering<int>> lu;
+  Eigen::SparseLU<Eigen::SparseMatrix<double>, Eigen::MetisOrdering<int>> lu_eigen_metis;
+  bool analyzed = false, factorized = false;
+  double ordering_seconds = 0.0;  // pattern + METIS renumbering of the stage, reported once
+
+  std::vector<int> element_dofs(int e) const {
+    std::vector<int> d;
+    for (int n : mesh.elements[e].nodes) {
+      d.push_back(2 * n);
+      d.push_back(2 * n + 1);
+    }
+    return d;
+  }
+
+  int slot_of(int row_free, int col_free) const {
+    // Column-major: find row row_free in column col_free.
+    const int* inner = K.innerIndexPtr();
+    const int b = K.outerIndexPtr()[col_free], e = K.outerIndexPtr()[col_free + 1];
+    const int* it = std::lower_bound(inner + b, inner + e, row_free);
+    if (it == inner + e || *it != row_free) return -1;
+    return static_cast<int>(it - inner);
+  }
+
+  void setup_stage(const Stage& s) {
+    stage = &s;
+    if (!(s.duration > 0) || s.increments < 1)
+      throw Error("stage '" + s.name + "': duration > 0 and increments >= 1 required");
+    std::map<int, PrescribedDof> by_dof;
+    for (const auto& d : s.displacements) {
+      const auto& g = mesh.group(d.group);
+      for (int c = 0; c < 2; ++c) {
+        if (!d.component[c].active) continue;
+        for (int n : g.nodes) {
+          const int dof = 2 * n + c;
+          by_dof[dof] = {dof, u(dof), d.component[c].total, d.component[c].rate, {}};
+        }
+      }
+    }
+    for (const auto& nd : s.node_displacements) {
+      if (nd.node < 0 || nd.node >= static_cast<int>(mesh.nodes.size()) || nd.component < 0 ||
+          nd.component > 1)
+        throw Error("stage '" + s.name + "': imposed node displacement out of range");
+      const int dof = 2 * nd.node + nd.component;
+      by_dof[dof] = {dof, u(dof), 0.0, 0.0, nd.increment};
+    }
+    // Nodes outside every element (e.g. geometry points) are held.
+    std::vector<char> used(mesh.nodes.size(), 0);
+    for (const auto& el : mesh.elements)
+      for (int n : el.nodes) used[n] = 1;
+    for (std::size_t n = 0; n < used.size(); ++n)
+      if (!used[n])
+        for (int c = 0; c < 2; ++c)
+          by_dof.try_emplace(2 * n + c, PrescribedDof{int(2 * n + c), u(2 * n + c), 0.0, 0.0, {}});
+    prescribed.clear();
+    for (auto& [dof, p] : by_dof) prescribed.push_back(p);
+
+    pressure_edges.clear();
+    for (const auto& p : s.pressures) {
+      const auto& g = mesh.group(p.group);
+      if (g.dim != 1)
+        throw Error("stage '" + s.name + "': pressure on group '" + p.group +
+                    "' which is not a 1D (boundary) group");
+      for (const auto& e : g.edges) pressure_edges.push_back({&e, p.start, p.end});
+    }
+    traction_edges.clear();
+    for (const auto& t : s.tractions) {
+      const auto& g = mesh.group(t.group);
+      if (g.dim != 1)
+        throw Error("stage '" + s.name + "': traction on group '" + t.group +
+                    "' which is not a 1D (boundary) group");
+      for (const auto& e : g.edges) traction_edges.push_back({&e, t.start, t.end});
+    }
+    body_elements.clear();
+    for (const auto& b : s.body_forces) {
+      if (b.group.empty()) {
+        for (std::size_t e = 0; e < mesh.elements.size(); ++e)
+          body_elements.push_back({int(e), b.value});
+      } else {
+        const auto& g = mesh.group(b.group);
+        if (g.dim != 2)
+          throw Error("stage '" + s.name + "': body force on non-2D group '" + b.group + "'");
+        for (int e : g.elements) body_elements.push_back({e, b.value});
+      }
+    }
+
+    // Free DOF numbering and the sparsity pattern of the free-free block.
+    free_of_dof.assign(n_dof, 0);
+    for (const auto& p : prescribed) free_of_dof[p.dof] = -1;
+    n_free = 0;
+    for (int d = 0; d < n_dof; ++d)
+      if (free_of_dof[d] >= 0) free_of_dof[d] = n_free++;
+    if (n_free == 0) throw Error("stage '" + s.name + "': every DOF is prescribed");
+    const auto t_order = Clock::now();
+    build_pattern();
+    if (options.ordering == SparseOrdering::metis) {
+      renumber_by_metis();
+      build_pattern();
+    }
+    ordering_seconds = seconds_since(t_order);
+    slots.assign(mesh.elements.size(), {});
+    for (std::size_t e = 0; e < mesh.elements.size(); ++e) {
+      const auto dofs = element_dofs(int(e));
+      const int m = static_cast<int>(dofs.size());
+      slots[e].assign(m * m, -1);
+      for (int r = 0; r < m; ++r)
+        for (int c = 0; c < m; ++c)
+          if (free_of_dof[dofs[r]] >= 0 && free_of_dof[dofs[c]] >= 0)
+            slots[e][r * m + c] = slot_of(free_of_dof[dofs[r]], free_of_dof[dofs[c]]);
+    }
+    analyzed = false;
+    factorized = false;
+  }
+
+  // Pattern of the free-free block from the node graph (two nodes are coupled when they share
+  // an element): each column is filled once, in increasing row order, without the duplicate
+  // triplets of an element-by-element build.
+  void build_pattern() {
+    std::vector<std::vector<int>> neighbours(mesh.nodes.size());
+    for (const auto& el : mesh.elements)
+      for (int a : el.nodes)
+        neighbours[a].insert(neighbours[a].end(), el.nodes.begin(), el.nodes.end());
+    std::vector<int> dof_of_free(n_free);
+    for (int d = 0; d < n_dof; ++d)
+      if (free_of_dof[d] >= 0) dof_of_free[free_of_dof[d]] = d;
+    Eigen::VectorXi per_column(n_free);
+    std::vector<std::vector<int>> rows(n_free);
+    for (auto& nb : neighbours) {
+      std::sort(nb.begin(), nb.end());
+      nb.erase(std::unique(nb.begin(), nb.end()), nb.end());
+    }
+    for (int c = 0; c < n_free; ++c) {
+      auto& r = rows[c];
+      for (int b : neighbours[dof_of_free[c] / 2])
+        for (int k = 0; k < 2; ++k)
+          if (free_of_dof[2 * b + k] >= 0) r.push_back(free_of_dof[2 * b + k]);
+      std::sort(r.begin(), r.end());
+      per_column(c) = static_cast<int>(r.size());
+    }
+    K = Eigen::SparseMatrix<double>(n_free, n_free);
+    K.reserve(per_column);
+    for (int c = 0; c < n_free; ++c)
+      for (int r : rows[c]) K.insert(r, c) = 0.0;
+    K.makeCompressed();
+  }
+
+  // Nested-dissection renumbering of the free DOFs from the (symmetric) pattern of K.
+  void renumber_by_metis() {
+    std::vector<idx_t> xadj(n_free + 1, 0), adjncy;
+    adjncy.reserve(K.nonZeros());
+    for (int j = 0; j < n_free; ++j) {
+      for (Eigen::SparseMatrix<double>::InnerIterator it(K, j); it; ++it)
+        if (it.row() != j) adjncy.push_back(static_cast<idx_t>(it.row()));
+      xadj[j + 1] = static_cast<idx_t>(adjncy.size());
+    }
+    idx_t n = n_free;
+    std::vector<idx_t> perm(n_free), iperm(n_free);
+    idx_t opts[METIS_NOPTIONS];
+    METIS_SetDefaultOptions(opts);
+    if (n_free > 1 && METIS_NodeND(&n, xadj.data(), adjncy.data(), nullptr, opts, perm.data(),
+                                   iperm.data()) != METIS_OK)
+      throw Error("METIS_NodeND failed on the stiffness pattern");
+    if (n_free == 1) iperm[0] = 0;
+    for (auto& f : free_of_dof)
+      if (f >= 0) f = static_cast<int>(iperm[f]);
+  }
+
+  void apply_prescribed(Eigen::VectorXd& w, double tau) const {
+    for (const auto& p : prescribed) {
+      double v = p.base + p.total * tau / stage->duration + p.rate * tau;
+      if (p.increment) v += p.increment(tau);
+      w(p.dof) = v;
+    }
+  }
+
+  // Internal and external forces (all DOFs) at w; tangent on free DOFs if requested.
+  void assemble(const Eigen::VectorXd& w, double tau, bool tangent, Eigen::VectorXd& fint,
+                Eigen::VectorXd& fext) {
+    const auto request = tangent ? TangentRequest::consistent : TangentRequest::none;
+    for (auto& b : blocks) {
+      std::size_t k = 0;
+      for (int e : b.elements) {
+        const auto dofs = element_dofs(e);
+        Eigen::VectorXd ue(dofs.size());
+        for (std::size_t i = 0; i < dofs.size(); ++i) ue(i) = w(dofs[i]);
+        const auto& g = geometry[e];
+        for (std::size_t q = 0; q < g.weight.size(); ++q)
+          b.F[k++] = detail::deformation_gradient(g, int(q), ue);
+      }
+      b.model->evaluate(b.F, b.P, tangent ? std::span<Mat4>(b.A) : std::span<Mat4>(), request);
+      for (std::size_t i = 0; i < b.points.size(); ++i) {
+        if (!b.P[i].allFinite())
+          throw EvaluationFailure("material '" + b.model->name() +
+                                  "' returned a non-finite stress");
+        F_trial[b.points[i]] = b.F[i];
+        P_trial[b.points[i]] = b.P[i];
+      }
+    }
+    fint.setZero(n_dof);
+    fext.setZero(n_dof);
+    if (tangent) std::fill(K.valuePtr(), K.valuePtr() + K.nonZeros(), 0.0);
+    double* values = K.valuePtr();
+    for (std::size_t e = 0; e < mesh.elements.size(); ++e) {
+      const auto& g = geometry[e];
+      const int m = 2 * g.n_nodes;
+      Eigen::VectorXd fe = Eigen::VectorXd::Zero(m);
+      Eigen::MatrixXd Ke;
+      if (tangent) Ke.setZero(m, m);
+      const auto& b = blocks[block_of_element[e]];
+      const int first = block_offset_of_element[e];
+      for (std::size_t q = 0; q < g.weight.size(); ++q)
+        detail::add_point_contribution(g, int(q), kinematics, b.P[first + q],
+                                       tangent ? &b.A[first + q] : nullptr, fe,
+                                       tangent ? &Ke : nullptr);
+      const auto& nodes = mesh.elements[e].nodes;
+      for (int a = 0; a < g.n_nodes; ++a) {
+        fint(2 * nodes[a]) += fe(2 * a);
+        fint(2 * nodes[a] + 1) += fe(2 * a + 1);
+      }
+      if (tangent) {
+        const auto& sl = slots[e];
+        for (int r = 0; r < m; ++r)
+          for (int c = 0; c < m; ++c)
+            if (sl[r * m + c] >= 0) values[sl[r * m + c]] += Ke(r, c);
+      }
+    }
+    // Follower pressure: f_ext on current geometry, load stiffness -df_ext/du in K.
+    Eigen::VectorXd f;
+    Eigen::MatrixXd dfdx;
+    for (const auto& pe : pressure_edges) {
+      const double p = pe.start + (pe.end - pe.start) * tau / stage->duration;
+      const auto& nodes = pe.edge->nodes;
+      std::vector<Vec2> x;
+      for (int n : nodes) {
+        Vec2 xn = mesh.nodes[n];
+        if (kinematics == Kinematics::large) xn += Vec2(w(2 * n), w(2 * n + 1));
+        x.push_back(xn);
+      }
+      const bool stiffness = tangent && kinematics == Kinematics::large;
+      follower_pressure_force(pe.edge->type, x, p, f, stiffness ? &dfdx : nullptr);
+      for (std::size_t a = 0; a < nodes.size(); ++a)
+        for (int i = 0; i < 2; ++i) fext(2 * nodes[a] + i) += f(2 * a + i);
+      if (stiffness)
+        for (std::size_t a = 0; a < nodes.size(); ++a)
+          for (int i = 0; i < 2; ++i)
+            for (std::size_t b = 0; b < nodes.size(); ++b)
+              for (int k = 0; k < 2; ++k) {
+                const int r = free_of_dof[2 * nodes[a] + i], c = free_of_dof[2 * nodes[b] + k];
+                if (r < 0 || c < 0) continue;
+                const int s = slot_of(r, c);
+                if (s >= 0) values[s] -= dfdx(2 * a + i, 2 * b + k);
+              }
+    }
+    // Dead tractions on the reference boundary.
+    Eigen::VectorXd N, dN;
+    for (const auto& te : traction_edges) {
+      const Vec2 t = te.start + (te.end - te.start) * (tau / stage->duration);
+      const auto& nodes = te.edge->nodes;
+      for (const auto& [s, wq] : gauss_legendre(3)) {
+        line_shape_functions(te.edge->type, s, N, dN);
+        Vec2 dX = Vec2::Zero();
+        for (std::size_t a = 0; a < nodes.size(); ++a) dX += dN(a) * mesh.nodes[nodes[a]];
+        const double ds = dX.norm() * wq;
+        for (std::size_t a = 0; a < nodes.size(); ++a)
+          for (int i = 0; i < 2; ++i) fext(2 * nodes[a] + i) += N(a) * t(i) * ds;
+      }
+    }
+    for (const auto& [e, bf] : body_elements) {
+      const auto& g = geometry[e];
+      const auto& nodes = mesh.elements[e].nodes;
+      for (std::size_t q = 0; q < g.weight.size(); ++q)
+        for (int a = 0; a < g.n_nodes; ++a)
+          for (int i = 0; i < 2; ++i) fext(2 * nodes[a] + i) += g.N[q](a) * bf(i) * g.weight[q];
+    }
+  }
+
+  Eigen::VectorXd free_part(const Eigen::VectorXd& full) const {
+    Eigen::VectorXd r(n_free);
+    for (int d = 0; d < n_dof; ++d)
+      if (free_of_dof[d] >= 0) r(free_of_dof[d]) = full(d);
+    return r;
+  }
+
+  bool wants_tangent(int iteration) const {
+    switch (options.strategy) {
+      case NewtonStrategy::full:
+        return true;
+      case NewtonStrategy::modified:
+        return iteration == 0;
+      case NewtonStrategy::initial:
+        return iteration == 0 && !factorized;
+    }
+    return true;
+  }
+
+  // One increment attempt to tau_new; on success w holds the solution.
+  // Displacement increment of the last converged increment of this stage, the predictor.
+  Eigen::VectorXd last_du;
+  double last_dt = 0.0;
+
+  bool newton(double tau_new, double dt, Eigen::VectorXd& w, Eigen::VectorXd& fint,
+              Eigen::VectorXd& fext, IncrementReport& report) {
+    // Linear extrapolation of the previous increment: softening problems converge in far
+    // fewer iterations than from the last state with only the boundary moved.
+    w = u;
+    if (last_dt > 0) w += (dt / last_dt) * last_du;
+    apply_prescribed(w, tau_new);
+    report.history.clear();
+    try {
+      auto t0 = Clock::now();
+      bool have_tangent = wants_tangent(0);
+      assemble(w, tau_new, have_tangent, fint, fext);
+      double assembly_time = seconds_since(t0);
+      Eigen::VectorXd R = free_part(fint - fext);
+      double energy0 = -1.0;
+      for (int it = 0;; ++it) {
+        IterationReport ir;
+        ir.iteration = it;
+        ir.residual_norm = R.norm();
+        ir.reference_force = std::max(fint.norm(), fext.norm());
+        ir.assembly_seconds = assembly_time;
+        const bool residual_ok =
+            ir.residual_norm <= options.residual_tolerance * ir.reference_force ||
+            ir.residual_norm <= options.absolute_tolerance;
+        const bool energy_ok =
+            options.energy_tolerance <= 0 || it == 0 ||
+            report.history.back().energy_norm <= options.energy_tolerance * std::max(energy0, 0.0);
+        if (!std::isfinite(ir.residual_norm)) return false;
+        if (residual_ok && energy_ok) {
+          report.iterations = it;
+          report.history.push_back(ir);
+          log(ir, true);
+          return true;
+        }
+        if (it >= options.max_iterations) {
+          report.history.push_back(ir);
+          log(ir, false);
+          return false;
+        }
+        if (it > 2 &&
+            ir.residual_norm > 1e10 * std::max(report.history[0].residual_norm, ir.reference_force))
+          return false;
+        if (have_tangent) {
+          const bool eigen_metis = options.ordering == SparseOrdering::eigen_metis;
+          if (!analyzed) {
+            t0 = Clock::now();
+            eigen_metis ? lu_eigen_metis.analyzePattern(K) : lu.analyzePattern(K);
+            analyzed = true;
+            ir.analysis_seconds = seconds_since(t0) + ordering_seconds;
+          }
+          t0 = Clock::now();
+          eigen_metis ? lu_eigen_metis.factorize(K) : lu.factorize(K);
+          if ((eigen_metis ? lu_eigen_metis.info() : lu.info()) != Eigen::Success) {
+            factorized = false;
+            return false;
+          }
+          factorized = true;
+          ir.factorization_seconds = seconds_since(t0);
+        }
+        if (!factorized) return false;
+        t0 = Clock::now();
+        const Eigen::VectorXd du_free = options.ordering == SparseOrdering::eigen_metis
+                                            ? Eigen::VectorXd(lu_eigen_metis.solve(-R))
+                                            : Eigen::VectorXd(lu.solve(-R));
+        ir.solve_seconds = seconds_since(t0);
+        if (!du_free.allFinite()) return false;
+        ir.energy_norm = std::abs(du_free.dot(R));
+        if (it == 0) energy0 = ir.energy_norm;
+        Eigen::VectorXd du = Eigen::VectorXd::Zero(n_dof);
+        for (int d = 0; d < n_dof; ++d)
+          if (free_of_dof[d] >= 0) du(d) = du_free(free_of_dof[d]);
+        // Backtracking line search on the residual norm; each trial assembles what the next
+        // iteration needs, so an accepted full step costs nothing extra.
+        const bool next_tangent = wants_tangent(it + 1);
+        double s = 1.0;
+        Eigen::VectorXd w_try, R_try;
+        t0 = Clock::now();
+        for (int ls = 0;; ++ls) {
+          w_try = w + s * du;
+          bool ok = true;
+          try {
+            assemble(w_try, tau_new, next_tangent, fint, fext);
+            R_try = free_part(fint - fext);
+            ok = R_try.allFinite();
+          } catch (const EvaluationFailure&) {
+            ok = false;
+          }
+          const bool decrease = ok && R_try.norm() <= ir.residual_norm;
+          if (decrease || (ok && (!options.line_search || ls >= options.line_search_max))) break;
+          if (!ok && (!options.line_search || ls >= options.line_search_max)) return false;
+          s *= 0.5;
+        }
+        assembly_time = seconds_since(t0);
+        ir.step = s;
+        report.history.push_back(ir);
+        log(ir, false);
+        w = w_try;
+        R = R_try;
+        have_tangent = next_tangent;
+      }
+    } catch (const EvaluationFailure& e) {
+      if (options.log) *options.log << "    evaluation failed: " << e.what() << "\n";
+      return false;
+    }
+  }
+
+  void log(const IterationReport& ir, bool converged) const {
+    if (!options.log) return;
+    auto& o = *options.log;
+    o << "    it " << ir.iteration << "  |R| = " << ir.residual_norm
+      << "  |R|/ref = " << ir.residual_norm / std::max(ir.reference_force, 1e-300);
+    if (!converged) o << "  |du.R| = " << ir.energy_norm << "  step = " << ir.step;
+    o << (converged ? "  converged" : "") << "\n";
+  }
+};
+
+StaticSolver::StaticSolver(const Mesh& mesh, Kinematics kinematics,
+                           std::vector<MaterialAssignment> materials, NewtonOptions options)
+    : impl_(std::make_unique<Impl>()) {
+  auto& m = *impl_;
+  m.mesh = mesh;
+  m.kinematics = kinematics;
+  m.options = options;
+  m.n_dof = 2 * static_cast<int>(mesh.nodes.size());
+  m.u.setZero(m.n_dof);
+  m.reaction_force.setZero(m.n_dof);
+  m.offsets.push_back(0);
+  for (std::size_t e = 0; e < mesh.elements.size(); ++e) {
+    m.geometry.push_back(detail::element_geometry(mesh, mesh.elements[e]));
+    m.offsets.push_back(m.offsets.back() + m.geometry.back().weight.size());
+    for (std::size_t q = 0; q < m.geometry.back().weight.size(); ++q)
+      m.element_of_point.push_back(int(e));
+  }
+  const std::size_t n_points = m.offsets.back();
+  m.F_conv.assign(n_points, Mat2::Identity());
+  m.P_conv.assign(n_points, Mat2::Zero());
+  m.F_trial = m.F_conv;
+  m.P_trial = m.P_conv;
+  m.block_of_element.assign(mesh.elements.size(), -1);
+  m.block_offset_of_element.assign(mesh.elements.size(), 0);
+  for (const auto& a : materials) {
+    const auto& g = mesh.group(a.group);
+    if (g.dim != 2)
+      throw Error(mesh.source + ": material assigned to group '" + a.group + "', which is not 2D");
+    if (!a.model) throw Error("material for group '" + a.group + "' is null");
+    MaterialBlock b;
+    b.model = a.model;
+    const int bi = static_cast<int>(m.blocks.size());
+    for (int e : g.elements) {
+      if (m.block_of_element[e] >= 0)
+        throw Error(mesh.source + ": element " + std::to_string(mesh.elements[e].id) +
+                    " has two materials");
+      m.block_of_element[e] = bi;
+      m.block_offset_of_element[e] = static_cast<int>(b.points.size());
+      b.elements.push_back(e);
+      for (std::size_t p = m.offsets[e]; p < m.offsets[e + 1]; ++p) b.points.push_back(p);
+    }
+    b.F.assign(b.points.size(), Mat2::Identity());
+    b.P.assign(b.points.size(), Mat2::Zero());
+    b.A.assign(b.points.size(), Mat4::Zero());
+    b.model->initialize(b.points.size());
+    m.blocks.push_back(std::move(b));
+  }
+  for (std::size_t e = 0; e < mesh.elements.size(); ++e)
+    if (m.block_of_element[e] < 0)
+      throw Error(mesh.source + ": no material for group '" +
+                  mesh.groups[mesh.elements[e].material_group].name + "' (element " +
+                  std::to_string(mesh.elements[e].id) + ")");
+}
+
+StaticSolver::~StaticSolver() = default;
+
+void StaticSolver::run_stage(const Stage& stage, const IncrementCallback& on_converged) {
+  auto& m = *impl_;
+  m.setup_stage(stage);
+  m.last_dt = 0.0;  // no predictor across stages: the loading changes
+  const double nominal = stage.duration / stage.increments;
+  const double min_dt = nominal * m.options.min_step_fraction;
+  double tau = 0.0, dt = nominal;
+  int cuts = 0;
+  Eigen::VectorXd w, fint, fext;
+  while (tau < stage.duration * (1 - 1e-12)) {
+    dt = std::min(dt, stage.duration - tau);
+    IncrementReport report;
+    if (m.options.log)
+      *m.options.log << "  increment " << m.increments + 1 << ": t = " << m.time + dt
+                     << " (dt = " << dt << ")\n";
+    if (m.newton(tau + dt, dt, w, fint, fext, report)) {
+      m.last_du = w - m.u;
+      m.last_dt = dt;
+      for (auto& b : m.blocks) b.model->commit();
+      m.u = w;
+      m.F_conv = m.F_trial;
+      m.P_conv = m.P_trial;
+      m.reaction_force = fint - fext;
+      tau += dt;
+      m.time += dt;
+      ++m.increments;
+      report.increment = m.increments;
+      report.time = m.time;
+      report.dt = dt;
+      report.cuts = cuts;
+      cuts = 0;
+      if (on_converged) on_converged(report);
+      if (report.iterations <= m.options.easy_iterations)
+        dt = std::min(nominal, dt * m.options.grow_factor);
+    } else {
+      ++cuts;
+      dt *= m.options.cut_factor;
+      if (m.options.log) *m.options.log << "  not converged: cutting the step to " << dt << "\n";
+      if (dt < min_dt)
+        throw Error("stage '" + stage.name + "': no convergence at t = " +
+                    std::to_string(m.time + dt) + " even with dt = " + std::to_string(dt) +
+                    " (below min_step_fraction of the nominal increment)");
+    }
+  }
+}
+
+const Mesh& StaticSolver::mesh() const {
+  return impl_->mesh;
+}
+Kinematics StaticSolver::kinematics() const {
+  return impl_->kinematics;
+}
+double StaticSolver::time() const {
+  return impl_->time;
+}
+int StaticSolver::increments() const {
+  return impl_->increments;
+}
+const Eigen::VectorXd& StaticSolver::displacement() const {
+  return impl_->u;
+}
+
+Vec2 StaticSolver::reaction(const std::string& group) const {
+  Vec2 r = Vec2::Zero();
+  for (int n : impl_->mesh.group(group).nodes)
+    r += Vec2(impl_->reaction_force(2 * n), impl_->reaction_force(2 * n + 1));
+  return r;
+}
+
+Vec2 StaticSolver::mean_displacement(const std::string& group) const {
+  const auto& nodes = impl_->mesh.group(group).nodes;
+  Vec2 s = Vec2::Zero();
+  for (int n : nodes) s += Vec2(impl_->u(2 * n), impl_->u(2 * n + 1));
+  return nodes.empty() ? s : Vec2(s / double(nodes.size()));
+}
+
+const std::vector<Mat2>& StaticSolver::deformation_gradients() const {
+  return impl_->F_conv;
+}
+const std::vector<Mat2>& StaticSolver::stresses() const {
+  return impl_->P_conv;
+}
+const std::vector<std::size_t>& StaticSolver::point_offsets() const {
+  return impl_->offsets;
+}
+
+std::vector<std::string> StaticSolver::output_names() const {
+  std::vector<std::string> names;
+  for (const auto& b : impl_->blocks)
+    for (const auto& n : b.model->output_names())
+      if (std::find(names.begin(), names.end(), n) == names.end()) names.push_back(n);
+  return names;
+}
+
+std::vector<double> StaticSolver::output(const std::string& field) const {
+  std::vector<double> all(impl_->offsets.back(), std::numeric_limits<double>::quiet_NaN());
+  for (const auto& b : impl_->blocks) {
+    const auto names = b.model->output_names();
+    if (std::find(names.begin(), names.end(), field) == names.end()) continue;
+    std::vector<double> v(b.points.size());
+    b.model->output(field, v);
+    for (std::size_t i = 0; i < v.size(); ++i) all[b.points[i]] = v[i];
+  }
+  return all;
+}
+
+Vec2 StaticSolver::point_position(std::size_t point) const {
+  const int e = impl_->element_of_point[point];
+  const int q = static_cast<int>(point - impl_->offsets[e]);
+  Vec2 x = Vec2::Zero();
+  const auto& nodes = impl_->mesh.elements[e].nodes;
+  for (std::size_t a = 0; a < nodes.size(); ++a)
+    x += impl_->geometry[e].N[q](a) * impl_->mesh.nodes[nodes[a]];
+  return x;
+}
+
+}  // namespace femdem::fem
