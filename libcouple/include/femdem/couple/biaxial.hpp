@@ -1,0 +1,61 @@
+#pragma once
+// The paper's biaxial test (SPEC.md §6) with the DEM REV law at every Gauss point, run in-process:
+// the scene file of `femdem run` (format in docs/couple.md) and the driver loop.
+#include <array>
+#include <cstdint>
+#include <filesystem>
+#include <iosfwd>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "femdem/couple/rev_material.hpp"
+#include "femdem/dem/rev_config.hpp"
+#include "femdem/fem/solver.hpp"
+
+namespace femdem::couple {
+
+struct BiaxialScene {
+  std::filesystem::path file;
+  // Geometry: width x height rectangle (x horizontal, y vertical = axis 1), nx x ny Q8.
+  double width = 0.05, height = 0.1;
+  int nx = 8, ny = 16;
+  // The REV: a prepared state file, or a libdem RevConfig prepared at start-up.
+  std::optional<std::filesystem::path> rev_file;
+  dem::RevConfig rev_config;
+  // Physical confining pressure (stress units of the scene): lateral follower pressure and the
+  // REV's stress unit.
+  double sigma2 = 100e3;
+  double axial_strain = 0.1;  ///< final eps11 = 1 - H/H0 (compression positive)
+  int increments = 100;
+  RevLawOptions law;  ///< inertial number, relaxation, tangent (sigma2 and frame set here)
+  fem::NewtonOptions newton;
+  bool log_iterations = false;
+  // Imperfection: cells (i, j) (column from the left, row from the bottom, from 0) whose REVs have
+  // the reduced cohesion weak_p_star (re-equilibrated at sigma2). Empty: none.
+  std::vector<std::array<int, 2>> weak_cells;
+  double weak_p_star = 0.5;
+  int threads = 0;  ///< 0: hardware_concurrency
+};
+
+/// Parses and validates; unknown keys and bad values throw std::runtime_error naming the file and
+/// the key. Relative paths are resolved against the scene's folder.
+BiaxialScene load_biaxial_scene(const std::filesystem::path& file);
+
+struct BiaxialSummary {
+  int increments = 0;
+  double peak_q_over_s2 = 0.0, eps11_at_peak = 0.0;
+  int newton_iterations = 0;
+  double wall_s = 0.0;
+};
+
+/// Runs the scene, writing out_dir/history.csv, out_dir/gauss.csv and out_dir/rev.h5 (the REV
+/// used at every point, for the stand-alone comparison). One progress line per increment to log.
+BiaxialSummary run_biaxial(const BiaxialScene& scene, const std::filesystem::path& out_dir,
+                           std::ostream& log);
+
+/// Current area enclosed by the boundary groups bottom, right, top, left (exact for the
+/// quadratic edges), for epsv = 1 - A/A0.
+double boundary_area(const fem::Mesh& mesh, const Eigen::VectorXd& displacement);
+
+}  // namespace femdem::couple

@@ -1,0 +1,136 @@
+#pragma once
+// The DEM REV as a constitutive law of the FEM (SPEC.md §5): one periodic REV per Gauss point.
+//
+// For a trial F at point q: restore the REV state converged at t_n, drive the cell linearly in F
+// from F_n to F_trial (h = F h0) in a REV time ||F_trial - F_n||_2 / rate (rate = inertial number,
+// at least one step), relax with the cell fixed, then
+//   sigma = sigma2 * (Love-Weber contact stress),  P = J sigma F^-T  (plane strain, F in-plane),
+// and, if asked, a tangent A = dP/dF (elastic contact-network stiffness or finite differences).
+//
+// Frames: the FEM works in its (x, y) axes; the REV in its own axes (REV axis 1 is the axis the
+// stand-alone biaxial test compresses). `frame` is the orthogonal Q with F_rev = Q F Q^T,
+// sigma = Q^T sigma_rev Q. The biaxial driver uses the axis swap so that REV axis 1 is the FEM's
+// vertical y (SPEC.md §2: axis 1 vertical).
+#include <Eigen/Dense>
+#include <memory>
+#include <set>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "femdem/dem/rev.hpp"
+#include "femdem/dem/rev_state.hpp"
+#include "femdem/fem/material.hpp"
+
+namespace femdem::couple {
+
+class ThreadPool;
+
+enum class TangentKind { elastic, perturbation };
+TangentKind tangent_kind_from_string(const std::string& name);  // throws std::invalid_argument
+std::string to_string(TangentKind kind);
+
+struct RevLawOptions {
+  double sigma2 = 1.0;                 ///< physical confining pressure: the REV's stress unit
+  double inertial_number = 1e-3;       ///< REV strain rate (REV units: a = 1, rho = 1, sigma2 = 1)
+  double unbalanced_tolerance = 1e-2;  ///< relaxation: unbalanced-force ratio
+  double kinetic_tolerance = 1e-4;     ///< relaxation: kinetic / elastic energy
+  std::uint64_t max_relax_steps = 20000;  ///< relaxation step cap (reached: the state is kept)
+  /// If > 0, the relaxation is also capped at this many steps per DEM step of the F drive, so
+  /// that a vanishing increment gets a vanishing relaxation (a continuous response at small
+  /// steps, which the Newton iterations and step cutting need).
+  double relax_per_deform_step = 0.0;
+  TangentKind tangent = TangentKind::elastic;
+  double perturbation = 1e-4;  ///< |dF| of the finite-difference tangent
+  int threads = 0;             ///< 0: hardware_concurrency
+  /// Largest |F_trial - F_n| component accepted (beyond: EvaluationFailure, the solver cuts the
+  /// step) — guards against a wild Newton iterate driving the REV for a very long time.
+  double max_increment = 0.05;
+  Eigen::Matrix2d frame = Eigen::Matrix2d::Identity();  ///< F_rev = Q F Q^T
+};
+
+/// The REV response at one point, in REV frame and REV units.
+struct PointResponse {
+  Eigen::Matrix2d sigma = Eigen::Matrix2d::Zero();  ///< Love-Weber contact stress
+  std::uint64_t relax_steps = 0;
+  double cemented_fraction = 0.0, coordination = 0.0;
+};
+
+/// Restore `start` into `rev`, drive it to F_target at `rate`, relax. Returns the response.
+PointResponse drive_rev(dem::Rev& rev, const dem::RevState& start, const Eigen::Matrix2d& F_target,
+                        const RevLawOptions& options);
+
+/// The spatial tangent of the contact network under an affine motion of the grains (no
+/// relaxation, no grain rotation, contacts frozen), REV units:
+///   d sigma_ij = c_ijkl G_kl,  G = dF F^-1 (the increment of the displacement gradient on the
+///   current configuration), Mat4 index (2i+j, 2k+l). See docs/couple.md for the derivation.
+Eigen::Matrix4d contact_spatial_tangent(const dem::Rev& rev);
+
+/// A_iJkL = J F^-1_Jj F^-1_Ll (c_ijkl + sigma_ij delta_kl - sigma_il delta_jk).
+Eigen::Matrix4d spatial_to_material_tangent(const Eigen::Matrix4d& c, const Eigen::Matrix2d& sigma,
+                                            const Eigen::Matrix2d& F);
+
+/// P = J sigma F^-T.
+Eigen::Matrix2d first_piola(const Eigen::Matrix2d& sigma, const Eigen::Matrix2d& F);
+
+/// Transform a 4th-order tensor stored as Mat4 by T'_abcd = Q_ai Q_bj Q_ck Q_dl T_ijkl.
+Eigen::Matrix4d rotate4(const Eigen::Matrix4d& T, const Eigen::Matrix2d& Q);
+
+/// The same REV seen in a frame rotated by R: x -> R x (cell, velocities, last L), so that
+/// F -> R F. Reduced coordinates, spins and contact histories are unchanged.
+dem::RevState rotated(const dem::RevState& state, const Eigen::Matrix2d& R);
+
+/// The REV with its cohesion reduced to p_star (f_c = p_star a sigma2, REV units),
+/// re-equilibrated at sigma = -I under isotropic stress control, then made the reference again
+/// (F = I). Throws DemError if it does not settle within max_steps.
+dem::RevState weakened(const dem::RevState& state, double p_star, std::uint64_t max_steps = 400000);
+
+/// Flat serialization of a RevState into doubles (save_state/load_state of the material).
+void append_state(const dem::RevState& state, std::vector<double>& out);
+dem::RevState read_state(std::span<const double> data, std::size_t& offset);
+
+/// One REV per Gauss point. Initial states: one REV for every point, or a list of seeds (point q
+/// gets list[q % k]), plus optional weakened points (a set of point indices and their REV).
+class RevMaterial final : public fem::MaterialModel {
+ public:
+  RevMaterial(std::vector<dem::RevState> seeds, RevLawOptions options);
+  ~RevMaterial() override;
+  /// Points in `weak_points` start from `weak_state` instead.
+  void set_weak_points(std::set<std::size_t> weak_points, dem::RevState weak_state);
+
+  std::string name() const override { return "dem_rev"; }
+  void initialize(std::size_t n_points) override;
+  std::size_t size() const override { return converged_.size(); }
+  void evaluate(std::span<const fem::Mat2> F_trial, std::span<fem::Mat2> P, std::span<fem::Mat4> A,
+                fem::TangentRequest tangent) override;
+  void commit() override;
+  std::vector<double> save_state() const override;
+  void load_state(std::span<const double> data) override;
+  std::vector<std::string> output_names() const override;
+  void output(std::string_view field, std::span<double> values) const override;
+
+  const RevLawOptions& options() const { return options_; }
+  void set_threads(int threads);
+  const dem::RevState& converged_state(std::size_t q) const { return converged_[q]; }
+  const dem::RevState& trial_state(std::size_t q) const { return trial_[q]; }
+  /// Physical Cauchy stress of the converged state of point q (FEM frame).
+  const Eigen::Matrix2d& converged_cauchy(std::size_t q) const { return converged_sigma_[q]; }
+  /// Totals of the last evaluate(): DEM steps of the relaxations, over all points.
+  std::uint64_t last_relax_steps() const { return last_relax_steps_; }
+  std::size_t evaluations() const { return evaluations_; }
+
+ private:
+  std::vector<dem::RevState> seeds_;
+  std::set<std::size_t> weak_points_;
+  dem::RevState weak_state_;
+  RevLawOptions options_;
+  std::unique_ptr<ThreadPool> pool_;
+  std::vector<dem::RevState> converged_, trial_;
+  std::vector<Eigen::Matrix2d> converged_sigma_, trial_sigma_;
+  std::vector<double> converged_cemented_, trial_cemented_, converged_z_, trial_z_;
+  std::vector<std::uint64_t> relax_steps_;
+  std::uint64_t last_relax_steps_ = 0;
+  std::size_t evaluations_ = 0;
+};
+
+}  // namespace femdem::couple

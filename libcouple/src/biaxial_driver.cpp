@@ -1,0 +1,182 @@
+// The in-process FEMxDEM biaxial test (SPEC.md §6).
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <iostream>
+#include <set>
+
+#include "femdem/couple/biaxial.hpp"
+#include "femdem/dem/measures.hpp"
+#include "femdem/dem/preparation.hpp"
+#include "femdem/dem/rev_io.hpp"
+#include "femdem/fem/element.hpp"
+#include "femdem/fem/mesh.hpp"
+
+namespace femdem::couple {
+
+double boundary_area(const fem::Mesh& mesh, const Eigen::VectorXd& u) {
+  // A = 1/2 closed integral of (x dy - y dx); every edge has the domain on its left.
+  const auto gl = fem::gauss_legendre(3);
+  double area = 0.0;
+  for (const char* name : {"bottom", "right", "top", "left"}) {
+    for (const fem::BoundaryEdge& edge : mesh.group(name).edges) {
+      Eigen::VectorXd N, dN;
+      for (const auto& [s, w] : gl) {
+        fem::line_shape_functions(edge.type, s, N, dN);
+        Eigen::Vector2d x = Eigen::Vector2d::Zero(), dx = Eigen::Vector2d::Zero();
+        for (std::size_t a = 0; a < edge.nodes.size(); ++a) {
+          const int node = edge.nodes[a];
+          const Eigen::Vector2d p =
+              mesh.nodes[node] + Eigen::Vector2d(u(2 * node), u(2 * node + 1));
+          x += N(a) * p;
+          dx += dN(a) * p;
+        }
+        area += 0.5 * w * (x.x() * dx.y() - x.y() * dx.x());
+      }
+    }
+  }
+  return area;
+}
+
+BiaxialSummary run_biaxial(const BiaxialScene& scene, const std::filesystem::path& out_dir,
+                           std::ostream& log) {
+  using clock = std::chrono::steady_clock;
+  const auto start = clock::now();
+  auto wall = [&] { return std::chrono::duration<double>(clock::now() - start).count(); };
+  std::filesystem::create_directories(out_dir);
+
+  // 1. The REV.
+  dem::RevState rev;
+  std::string config_yaml;
+  if (scene.rev_file) {
+    rev = dem::load_rev(scene.rev_file->string(), &config_yaml);
+    log << "REV: " << scene.rev_file->string() << " (" << rev.size() << " grains)\n";
+  } else {
+    dem::PreparationReport report;
+    rev = dem::prepare_rev(scene.rev_config, &report);
+    config_yaml = dem::to_yaml(scene.rev_config);
+    char line[256];
+    std::snprintf(
+        line, sizeof line,
+        "REV: prepared %d grains (seed %llu) in %.2f s: packing %.4f, z %.3f, bonds %llu\n",
+        scene.rev_config.n_grains, (unsigned long long)scene.rev_config.seed, report.wall_seconds,
+        report.packing_fraction, report.coordination,
+        (unsigned long long)report.bonds_at_reference);
+    log << line;
+  }
+  dem::save_rev((out_dir / "rev.h5").string(), rev, config_yaml);
+
+  // 2. Mesh and materials. REV axis 1 (the stand-alone biaxial test's axis) is the FEM's y.
+  fem::RectangleSpec spec;
+  spec.width = scene.width;
+  spec.height = scene.height;
+  spec.nx = scene.nx;
+  spec.ny = scene.ny;
+  spec.type = fem::ElementType::Q8;
+  spec.weak_cells = scene.weak_cells;
+  const fem::Mesh mesh = fem::make_rectangle_mesh(spec);
+  RevLawOptions law = scene.law;
+  law.sigma2 = scene.sigma2;
+  law.frame << 0.0, 1.0, 1.0, 0.0;
+  law.threads = scene.threads;
+  auto domain = std::make_shared<RevMaterial>(std::vector<dem::RevState>{rev}, law);
+  std::vector<fem::MaterialAssignment> materials{{"domain", domain}};
+  if (!scene.weak_cells.empty()) {
+    const dem::RevState weak = weakened(rev, scene.weak_p_star);
+    materials.push_back(
+        {"weak", std::make_shared<RevMaterial>(std::vector<dem::RevState>{weak}, law)});
+    log << "imperfection: " << scene.weak_cells.size()
+        << " element(s) with p* = " << scene.weak_p_star << "\n";
+  }
+  fem::NewtonOptions newton = scene.newton;
+  if (scene.log_iterations) newton.log = &log;
+  fem::StaticSolver solver(mesh, fem::Kinematics::large, materials, newton);
+  log << "mesh: " << scene.nx << " x " << scene.ny << " Q8, " << mesh.point_count()
+      << " Gauss points (REVs); tangent " << to_string(law.tangent) << ", Newton "
+      << fem::to_string(newton.strategy) << ", threads " << domain->options().threads << "\n";
+
+  // 3. The stage: bottom on rollers, lower-left corner fixed horizontally, top moved down,
+  //    lateral follower pressure sigma2.
+  fem::Stage stage;
+  stage.name = "biaxial";
+  stage.duration = 1.0;
+  stage.increments = scene.increments;
+  fem::ImposedDisplacement bottom{"bottom", {}}, corner{"corner", {}}, top{"top", {}};
+  bottom.component[1].active = true;
+  corner.component[0].active = true;
+  top.component[1].active = true;
+  top.component[1].total = -scene.axial_strain * scene.height;
+  stage.displacements = {bottom, corner, top};
+  stage.pressures = {{"left", scene.sigma2, scene.sigma2}, {"right", scene.sigma2, scene.sigma2}};
+
+  // 4. Outputs.
+  std::ofstream history(out_dir / "history.csv"), gauss(out_dir / "gauss.csv");
+  if (!history || !gauss) throw std::runtime_error(out_dir.string() + ": cannot write outputs");
+  history << "increment,time,eps11,q_over_s2,sigma1_over_s2,sigma1,epsv,newton_iterations,cuts,"
+             "wall_s\n";
+  gauss << "increment,eps11,element,point,x,y,sigma11,sigma22,sigma12,s1,s2,cemented_fraction\n";
+  const double area0 = boundary_area(mesh, Eigen::VectorXd::Zero(2 * mesh.nodes.size()));
+  const auto &tl = mesh.group("corner_tl").nodes, &tr = mesh.group("corner_tr").nodes;
+  BiaxialSummary summary;
+  double last_wall = 0.0;
+  auto record = [&](int increment, double time, int iterations, int cuts) {
+    const Eigen::VectorXd& u = solver.displacement();
+    const double eps11 = -solver.mean_displacement("top").y() / scene.height;
+    const double top_width = scene.width + u(2 * tr[0]) - u(2 * tl[0]);
+    double sigma1 = -solver.reaction("top").y() / top_width;
+    if (increment == 0) {  // no reaction before the first solve: the REVs' reference stress
+      sigma1 = 0.0;
+      for (std::size_t q = 0; q < domain->size(); ++q) sigma1 -= domain->converged_cauchy(q)(1, 1);
+      sigma1 /= static_cast<double>(domain->size());
+    }
+    const double q = (sigma1 - scene.sigma2) / scene.sigma2;
+    const double epsv = 1.0 - boundary_area(mesh, u) / area0;
+    const double w = wall();
+    char line[512];
+    std::snprintf(line, sizeof line, "%d,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%d,%d,%.3f\n", increment,
+                  time, eps11, q, sigma1 / scene.sigma2, sigma1, epsv, iterations, cuts, w);
+    history << line;
+    history.flush();
+    const auto& Fs = solver.deformation_gradients();
+    const auto& Ps = solver.stresses();
+    const auto& offsets = solver.point_offsets();
+    const std::vector<double> cemented = solver.output("cemented_fraction");
+    for (std::size_t e = 0; increment > 0 && e + 1 < offsets.size(); ++e)
+      for (std::size_t q = offsets[e]; q < offsets[e + 1]; ++q) {
+        const Eigen::Matrix2d sigma = Ps[q] * Fs[q].transpose() / Fs[q].determinant();
+        // Principal stresses, compression positive (s1 the major one).
+        const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> eig(-0.5 *
+                                                                 (sigma + sigma.transpose()));
+        const fem::Vec2 x = solver.point_position(q);
+        std::snprintf(line, sizeof line,
+                      "%d,%.9g,%zu,%zu,%.6g,%.6g,%.9g,%.9g,%.9g,%.9g,%.9g,%.6g\n", increment, eps11,
+                      mesh.elements[e].id, q - offsets[e], x.x(), x.y(), sigma(1, 1), sigma(0, 0),
+                      sigma(0, 1), eig.eigenvalues()(1), eig.eigenvalues()(0), cemented[q]);
+        gauss << line;
+      }
+    gauss.flush();
+    if (increment > 0) {
+      std::snprintf(line, sizeof line,
+                    "increment %3d  eps11 %.5f  q/s2 %8.4f  epsv %+.5f  newton %2d  cuts %d  "
+                    "%.2f s (total %.1f s)\n",
+                    increment, eps11, q, epsv, iterations, cuts, w - last_wall, w);
+      log << line << std::flush;
+    }
+    last_wall = w;
+    summary.increments = increment;
+    summary.newton_iterations += iterations;
+    if (q > summary.peak_q_over_s2) {
+      summary.peak_q_over_s2 = q;
+      summary.eps11_at_peak = eps11;
+    }
+  };
+  record(0, 0.0, 0, 0);
+  solver.run_stage(stage, [&](const fem::IncrementReport& r) {
+    record(r.increment, r.time, r.iterations, r.cuts);
+  });
+  summary.wall_s = wall();
+  return summary;
+}
+
+}  // namespace femdem::couple

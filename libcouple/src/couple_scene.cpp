@@ -1,0 +1,188 @@
+// The scene file of `femdem run` (docs/couple.md).
+#include <yaml-cpp/yaml.h>
+
+#include <fstream>
+#include <set>
+#include <sstream>
+#include <stdexcept>
+
+#include "femdem/couple/biaxial.hpp"
+
+namespace femdem::couple {
+
+namespace {
+
+struct Context {
+  std::string file;
+  [[noreturn]] void fail(const std::string& key, const std::string& what) const {
+    throw std::runtime_error(file + ": key '" + key + "': " + what);
+  }
+  void keys(const YAML::Node& node, const std::string& where,
+            const std::set<std::string>& known) const {
+    if (!node.IsMap()) fail(where.empty() ? "(top level)" : where, "expected a map");
+    for (const auto& kv : node) {
+      const std::string k = kv.first.as<std::string>();
+      if (!known.count(k)) {
+        std::string list;
+        for (const auto& n : known) list += (list.empty() ? "" : ", ") + n;
+        fail(where.empty() ? k : where + "." + k, "unknown key (known: " + list + ")");
+      }
+    }
+  }
+  template <class T>
+  T get(const YAML::Node& node, const std::string& key, T fallback) const {
+    if (!node || !node[key]) return fallback;
+    try {
+      return node[key].as<T>();
+    } catch (const YAML::Exception&) {
+      fail(key, "wrong type");
+    }
+  }
+  double positive(const YAML::Node& node, const std::string& path, const std::string& key,
+                  double fallback) const {
+    const double v = get<double>(node, key, fallback);
+    if (!(v > 0.0)) fail(path + key, "expected a positive number");
+    return v;
+  }
+};
+
+}  // namespace
+
+BiaxialScene load_biaxial_scene(const std::filesystem::path& file) {
+  Context c{file.string()};
+  YAML::Node root;
+  try {
+    root = YAML::LoadFile(file.string());
+  } catch (const YAML::Exception& e) {
+    throw std::runtime_error(file.string() + ": cannot read YAML: " + e.what());
+  }
+  BiaxialScene s;
+  s.file = file;
+  c.keys(root, "",
+         {"geometry", "rev", "sigma2", "loading", "law", "newton", "imperfection", "threads",
+          "log_iterations"});
+  if (const YAML::Node g = root["geometry"]) {
+    c.keys(g, "geometry", {"width", "height", "nx", "ny"});
+    s.width = c.positive(g, "geometry.", "width", s.width);
+    s.height = c.positive(g, "geometry.", "height", s.height);
+    s.nx = c.get<int>(g, "nx", s.nx);
+    s.ny = c.get<int>(g, "ny", s.ny);
+    if (s.nx < 1 || s.ny < 1 || s.nx * s.ny > 100000)
+      c.fail("geometry.nx/ny", "expected 1..100000 elements");
+  }
+  const YAML::Node rev = root["rev"];
+  if (!rev)
+    c.fail("rev",
+           "missing: give rev.file (a prepared rev.h5) or rev.config (libdem RevConfig keys)");
+  c.keys(rev, "rev", {"file", "config"});
+  if (rev["file"] && rev["config"]) c.fail("rev", "give either file or config, not both");
+  if (rev["file"]) {
+    std::filesystem::path p = c.get<std::string>(rev, "file", "");
+    if (p.is_relative()) p = file.parent_path() / p;
+    s.rev_file = p;
+  } else if (rev["config"]) {
+    YAML::Emitter out;
+    out << rev["config"];
+    try {
+      s.rev_config = dem::parse_rev_config(out.c_str(), file.string() + " (rev.config)");
+    } catch (const std::exception& e) {
+      throw std::runtime_error(e.what());
+    }
+  } else {
+    c.fail("rev", "give rev.file or rev.config");
+  }
+  s.sigma2 = c.positive(root, "", "sigma2", s.sigma2);
+  if (const YAML::Node l = root["loading"]) {
+    c.keys(l, "loading", {"axial_strain", "increments"});
+    s.axial_strain = c.positive(l, "loading.", "axial_strain", s.axial_strain);
+    if (s.axial_strain >= 0.5) c.fail("loading.axial_strain", "expected < 0.5");
+    s.increments = c.get<int>(l, "increments", s.increments);
+    if (s.increments < 1) c.fail("loading.increments", "expected >= 1");
+  }
+  if (const YAML::Node law = root["law"]) {
+    c.keys(law, "law", {"inertial_number", "tangent", "perturbation", "relaxation"});
+    s.law.inertial_number = c.positive(law, "law.", "inertial_number", s.law.inertial_number);
+    if (s.law.inertial_number > 0.1) c.fail("law.inertial_number", "expected <= 0.1");
+    try {
+      s.law.tangent = tangent_kind_from_string(c.get<std::string>(law, "tangent", "elastic"));
+    } catch (const std::invalid_argument& e) {
+      c.fail("law.tangent", e.what());
+    }
+    s.law.perturbation = c.positive(law, "law.", "perturbation", s.law.perturbation);
+    if (const YAML::Node r = law["relaxation"]) {
+      c.keys(r, "law.relaxation",
+             {"unbalanced_tolerance", "kinetic_tolerance", "max_steps", "per_deform_step"});
+      s.law.relax_per_deform_step =
+          c.get<double>(r, "per_deform_step", s.law.relax_per_deform_step);
+      if (s.law.relax_per_deform_step < 0)
+        c.fail("law.relaxation.per_deform_step", "expected >= 0");
+      s.law.unbalanced_tolerance =
+          c.get<double>(r, "unbalanced_tolerance", s.law.unbalanced_tolerance);
+      s.law.kinetic_tolerance = c.get<double>(r, "kinetic_tolerance", s.law.kinetic_tolerance);
+      const long long steps = c.get<long long>(r, "max_steps", (long long)s.law.max_relax_steps);
+      if (steps < 0) c.fail("law.relaxation.max_steps", "expected >= 0");
+      s.law.max_relax_steps = static_cast<std::uint64_t>(steps);
+      if (s.law.unbalanced_tolerance < 0 || s.law.kinetic_tolerance < 0)
+        c.fail("law.relaxation", "tolerances must be >= 0");
+    }
+  }
+  // DEM responses are not smooth below the relaxation tolerance: looser Newton defaults.
+  s.newton.residual_tolerance = 1e-3;
+  s.newton.absolute_tolerance = 1e-9;
+  s.newton.max_iterations = 20;
+  s.newton.line_search = false;
+  if (const YAML::Node n = root["newton"]) {
+    c.keys(n, "newton",
+           {"strategy", "residual_tolerance", "absolute_tolerance", "max_iterations", "line_search",
+            "cut_factor", "min_step_fraction"});
+    try {
+      s.newton.strategy =
+          fem::newton_strategy_from_string(c.get<std::string>(n, "strategy", "full"));
+    } catch (const std::exception& e) {
+      c.fail("newton.strategy", e.what());
+    }
+    s.newton.residual_tolerance =
+        c.positive(n, "newton.", "residual_tolerance", s.newton.residual_tolerance);
+    s.newton.absolute_tolerance =
+        c.positive(n, "newton.", "absolute_tolerance", s.newton.absolute_tolerance);
+    s.newton.max_iterations = c.get<int>(n, "max_iterations", s.newton.max_iterations);
+    if (s.newton.max_iterations < 1) c.fail("newton.max_iterations", "expected >= 1");
+    s.newton.line_search = c.get<bool>(n, "line_search", s.newton.line_search);
+    s.newton.cut_factor = c.positive(n, "newton.", "cut_factor", s.newton.cut_factor);
+    s.newton.min_step_fraction =
+        c.positive(n, "newton.", "min_step_fraction", s.newton.min_step_fraction);
+  }
+  if (const YAML::Node im = root["imperfection"]) {
+    c.keys(im, "imperfection", {"cells", "elements", "p_star"});
+    s.weak_p_star = c.get<double>(im, "p_star", s.weak_p_star);
+    if (!(s.weak_p_star >= 0.0)) c.fail("imperfection.p_star", "expected >= 0");
+    if (const YAML::Node cells = im["cells"]) {
+      if (!cells.IsSequence()) c.fail("imperfection.cells", "expected a list of [i, j]");
+      for (const auto& cell : cells) {
+        if (!cell.IsSequence() || cell.size() != 2)
+          c.fail("imperfection.cells", "expected [i, j] pairs");
+        s.weak_cells.push_back({cell[0].as<int>(), cell[1].as<int>()});
+      }
+    }
+    if (const YAML::Node el = im["elements"]) {
+      if (!el.IsSequence()) c.fail("imperfection.elements", "expected a list of element ids");
+      for (const auto& e : el) {
+        const int id = e.as<int>();
+        if (id < 1 || id > s.nx * s.ny)
+          c.fail("imperfection.elements",
+                 "element id out of range 1.." + std::to_string(s.nx * s.ny));
+        s.weak_cells.push_back({(id - 1) % s.nx, (id - 1) / s.nx});  // ids count row by row from 1
+      }
+    }
+    for (const auto& cell : s.weak_cells)
+      if (cell[0] < 0 || cell[0] >= s.nx || cell[1] < 0 || cell[1] >= s.ny)
+        c.fail("imperfection.cells", "cell outside the nx x ny grid");
+    if (s.weak_cells.empty()) c.fail("imperfection", "give cells or elements");
+  }
+  s.threads = c.get<int>(root, "threads", s.threads);
+  if (s.threads < 0) c.fail("threads", "expected >= 0 (0: all cores)");
+  s.log_iterations = c.get<bool>(root, "log_iterations", false);
+  return s;
+}
+
+}  // namespace femdem::couple

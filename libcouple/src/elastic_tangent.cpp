@@ -1,0 +1,113 @@
+// The elastic (affine, frozen-contact) tangent of an REV and the spatial -> material conversion.
+#include <cmath>
+
+#include "femdem/couple/rev_material.hpp"
+
+namespace femdem::couple {
+
+namespace {
+inline int ix(int i, int j) {
+  return 2 * i + j;
+}
+}  // namespace
+
+Eigen::Matrix4d contact_spatial_tangent(const dem::Rev& rev) {
+  // Affine motion dx = G x of every grain centre, no grain rotation, contact set and sliding
+  // states frozen. For a contact (forces on grain 2 from 1, l = x2 - x1, n = l/|l|, t = e3 x n):
+  //   f = fn n + ft t, fn = kn delta - fc (cemented), dl = G l,
+  //   d delta = -n.G l, dn = t (t.G l)/|l|, dt = -n (t.G l)/|l|,
+  //   d fn = -kn n.G l, d ft = -kt t.G l (sticking) or -s mu kn n.G l (sliding, s = sign ft),
+  // and sigma = -(1/S) sum f (x) l with dS = S tr G give d sigma_ij = c_ijkl G_kl with
+  //   c_ijkl = (1/S) sum [ kn n_i l_j n_k l_l + kt t_i l_j t_k l_l  (or s mu kn t_i l_j n_k l_l)
+  //                        - (fn/|l|) t_i l_j t_k l_l + (ft/|l|) n_i l_j t_k l_l
+  //                        - f_i delta_jk l_l ]  - sigma_ij delta_kl.
+  const dem::RevState& s = rev.state();
+  const dem::ContactMaterial& m = s.material;
+  Eigen::Matrix4d c = Eigen::Matrix4d::Zero();
+  Eigen::Matrix2d sum_fl = Eigen::Matrix2d::Zero();
+  const double area = rev.cell_area();
+  for (std::size_t k = 0; k < s.pair_first.size(); ++k) {
+    const std::uint32_t a = s.pair_first[k], b = s.pair_second[k];
+    const Eigen::Vector2d l = rev.branch(a, b);
+    const double dist = l.norm();
+    const double overlap = s.radius[a] + s.radius[b] - dist;
+    if (!(overlap > 0.0)) continue;
+    const Eigen::Vector2d n = l / dist;
+    const Eigen::Vector2d t(-n.y(), n.x());
+    const std::uint8_t flags = s.pair_flags[k];
+    const double fn =
+        m.normal_stiffness * overlap - ((flags & dem::kCemented) ? m.cohesion_force : 0.0);
+    const double ft = s.tangential_force[k];
+    const Eigen::Vector2d f = fn * n + ft * t;
+    sum_fl += f * l.transpose();
+    const bool sliding = (flags & dem::kSliding) != 0;
+    const double sgn = ft >= 0.0 ? 1.0 : -1.0;
+    for (int i = 0; i < 2; ++i)
+      for (int j = 0; j < 2; ++j)
+        for (int kk = 0; kk < 2; ++kk)
+          for (int ll = 0; ll < 2; ++ll) {
+            double v = m.normal_stiffness * n(i) * l(j) * n(kk) * l(ll);
+            if (sliding)
+              v += sgn * m.friction * m.normal_stiffness * t(i) * l(j) * n(kk) * l(ll);
+            else
+              v += m.tangential_stiffness * t(i) * l(j) * t(kk) * l(ll);
+            v += -(fn / dist) * t(i) * l(j) * t(kk) * l(ll) +
+                 (ft / dist) * n(i) * l(j) * t(kk) * l(ll);
+            if (j == kk) v -= f(i) * l(ll);
+            c(ix(i, j), ix(kk, ll)) += v;
+          }
+  }
+  c /= area;
+  const Eigen::Matrix2d sigma = -sum_fl / area;
+  for (int i = 0; i < 2; ++i)
+    for (int j = 0; j < 2; ++j)
+      for (int kk = 0; kk < 2; ++kk) c(ix(i, j), ix(kk, kk)) -= sigma(i, j);
+  return c;
+}
+
+Eigen::Matrix4d spatial_to_material_tangent(const Eigen::Matrix4d& c, const Eigen::Matrix2d& sigma,
+                                            const Eigen::Matrix2d& F) {
+  const Eigen::Matrix2d Fi = F.inverse();
+  const double J = F.determinant();
+  // Spatial modulus including the terms of P = J sigma F^-T.
+  Eigen::Matrix4d e = c;
+  for (int i = 0; i < 2; ++i)
+    for (int j = 0; j < 2; ++j)
+      for (int k = 0; k < 2; ++k)
+        for (int l = 0; l < 2; ++l)
+          e(ix(i, j), ix(k, l)) += (k == l ? sigma(i, j) : 0.0) - (j == k ? sigma(i, l) : 0.0);
+  Eigen::Matrix4d A = Eigen::Matrix4d::Zero();
+  for (int i = 0; i < 2; ++i)
+    for (int J2 = 0; J2 < 2; ++J2)
+      for (int k = 0; k < 2; ++k)
+        for (int L = 0; L < 2; ++L) {
+          double v = 0.0;
+          for (int j = 0; j < 2; ++j)
+            for (int l = 0; l < 2; ++l) v += Fi(J2, j) * Fi(L, l) * e(ix(i, j), ix(k, l));
+          A(ix(i, J2), ix(k, L)) = J * v;
+        }
+  return A;
+}
+
+Eigen::Matrix2d first_piola(const Eigen::Matrix2d& sigma, const Eigen::Matrix2d& F) {
+  return F.determinant() * sigma * F.inverse().transpose();
+}
+
+Eigen::Matrix4d rotate4(const Eigen::Matrix4d& T, const Eigen::Matrix2d& Q) {
+  Eigen::Matrix4d out = Eigen::Matrix4d::Zero();
+  for (int a = 0; a < 2; ++a)
+    for (int b = 0; b < 2; ++b)
+      for (int cc = 0; cc < 2; ++cc)
+        for (int d = 0; d < 2; ++d) {
+          double v = 0.0;
+          for (int i = 0; i < 2; ++i)
+            for (int j = 0; j < 2; ++j)
+              for (int k = 0; k < 2; ++k)
+                for (int l = 0; l < 2; ++l)
+                  v += Q(a, i) * Q(b, j) * Q(cc, k) * Q(d, l) * T(ix(i, j), ix(k, l));
+          out(ix(a, b), ix(cc, d)) = v;
+        }
+  return out;
+}
+
+}  // namespace femdem::couple

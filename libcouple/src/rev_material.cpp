@@ -1,0 +1,419 @@
+#include "femdem/couple/rev_material.hpp"
+
+#include <algorithm>
+#include <cstdio>
+#include <cstdlib>
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+
+#include "femdem/couple/thread_pool.hpp"
+#include "femdem/dem/cell_control.hpp"
+#include "femdem/dem/error.hpp"
+#include "femdem/dem/measures.hpp"
+
+namespace femdem::couple {
+
+TangentKind tangent_kind_from_string(const std::string& name) {
+  if (name == "elastic") return TangentKind::elastic;
+  if (name == "perturbation") return TangentKind::perturbation;
+  throw std::invalid_argument("unknown tangent '" + name + "' (known: elastic, perturbation)");
+}
+std::string to_string(TangentKind kind) {
+  return kind == TangentKind::elastic ? "elastic" : "perturbation";
+}
+
+PointResponse drive_rev(dem::Rev& rev, const dem::RevState& start, const Eigen::Matrix2d& F_target,
+                        const RevLawOptions& options) {
+  rev.set_state(start);
+  const Eigen::Matrix2d F_n = dem::deformation_gradient(start);
+  // Spectral norm of the change (rotation-invariant; the largest |component| for a diagonal
+  // change), so that a superposed rotation does not change the number of DEM steps.
+  const Eigen::JacobiSVD<Eigen::Matrix2d> svd(F_target - F_n);
+  const double change = svd.singularValues()(0);
+  const double duration = change / options.inertial_number;
+  rev.deform_to(F_target, duration);
+  // The same step count as deform_to's.
+  const double deform_steps = std::max(1.0, std::ceil(duration / start.time_step - 1e-9));
+  std::uint64_t cap = options.max_relax_steps;
+  if (options.relax_per_deform_step > 0.0)
+    cap = std::min<std::uint64_t>(
+        cap, static_cast<std::uint64_t>(options.relax_per_deform_step * deform_steps));
+  PointResponse r;
+  r.relax_steps = rev.relax(options.unbalanced_tolerance, options.kinetic_tolerance, cap);
+  r.sigma = rev.contact_stress();
+  return r;
+}
+
+// ---- state transforms ------------------------------------------------------------------------
+
+dem::RevState rotated(const dem::RevState& state, const Eigen::Matrix2d& R) {
+  dem::RevState out = state;
+  out.h = R * state.h;
+  // h_reference is kept, so that F = h remap^-1 h_ref^-1 becomes R F.
+  out.build_h = R * state.build_h;
+  out.velocity_gradient = R * state.velocity_gradient * R.transpose();
+  for (std::size_t i = 0; i < state.size(); ++i) {
+    const Eigen::Vector2d v = R * Eigen::Vector2d(state.vx[i], state.vy[i]);
+    out.vx[i] = v.x();
+    out.vy[i] = v.y();
+  }
+  return out;
+}
+
+dem::RevState weakened(const dem::RevState& state, double p_star, std::uint64_t max_steps) {
+  dem::Rev rev(state);
+  dem::ContactMaterial material = state.material;
+  material.cohesion_force = p_star;
+  rev.set_material(material);
+  dem::CellControl hold = dem::CellControl::isotropic_stress(1.0, 1e-4);
+  hold.servo_periods = 0.3;
+  std::uint64_t steps = 0;
+  for (;;) {
+    const double error = (rev.contact_stress() + Eigen::Matrix2d::Identity()).cwiseAbs().maxCoeff();
+    if (error < 2e-3 && rev.unbalanced_force_ratio() < 2e-3 &&
+        rev.kinetic_energy() <= 1e-5 * rev.elastic_energy())
+      break;
+    if (steps >= max_steps) {
+      std::ostringstream msg;
+      msg << "weakened REV (p* = " << p_star << ") did not settle at sigma = -sigma2 I in " << steps
+          << " steps (stress error " << error << ")";
+      throw dem::DemError(msg.str());
+    }
+    rev.advance(hold, 200);
+    steps += 200;
+  }
+  dem::RevState out = rev.state();
+  out.h_reference = out.h;
+  out.remap = Eigen::Matrix2i::Identity();
+  out.velocity_gradient.setZero();
+  out.controller = dem::ControllerMemory{};
+  rev.set_state(out);
+  rev.reset_energy_ledger();
+  return rev.state();
+}
+
+// ---- serialization -----------------------------------------------------------------------------
+
+namespace {
+constexpr double kMagic = 20260607.0;  // format tag of a serialized RevState
+
+void put(std::vector<double>& out, const Eigen::Matrix2d& m) {
+  out.insert(out.end(), {m(0, 0), m(0, 1), m(1, 0), m(1, 1)});
+}
+void put(std::vector<double>& out, const Eigen::Matrix2i& m) {
+  out.insert(out.end(), {double(m(0, 0)), double(m(0, 1)), double(m(1, 0)), double(m(1, 1))});
+}
+template <class V>
+void put_vec(std::vector<double>& out, const V& v) {
+  out.push_back(static_cast<double>(v.size()));
+  for (auto x : v) out.push_back(static_cast<double>(x));
+}
+
+struct Reader {
+  std::span<const double> d;
+  std::size_t& o;
+  double next() {
+    if (o >= d.size()) throw std::runtime_error("RevMaterial state: truncated data");
+    return d[o++];
+  }
+  Eigen::Matrix2d m2() {
+    Eigen::Matrix2d m;
+    m(0, 0) = next();
+    m(0, 1) = next();
+    m(1, 0) = next();
+    m(1, 1) = next();
+    return m;
+  }
+  Eigen::Matrix2i m2i() {
+    Eigen::Matrix2i m;
+    m(0, 0) = int(next());
+    m(0, 1) = int(next());
+    m(1, 0) = int(next());
+    m(1, 1) = int(next());
+    return m;
+  }
+  template <class T>
+  std::vector<T> vec() {
+    const auto n = static_cast<std::size_t>(next());
+    if (o + n > d.size()) throw std::runtime_error("RevMaterial state: truncated data");
+    std::vector<T> v(n);
+    for (std::size_t i = 0; i < n; ++i) v[i] = static_cast<T>(d[o++]);
+    return v;
+  }
+};
+}  // namespace
+
+void append_state(const dem::RevState& s, std::vector<double>& out) {
+  out.push_back(kMagic);
+  put_vec(out, s.radius);
+  put_vec(out, s.sx);
+  put_vec(out, s.sy);
+  put_vec(out, s.vx);
+  put_vec(out, s.vy);
+  put_vec(out, s.omega);
+  put(out, s.h);
+  put(out, s.h_reference);
+  put(out, s.remap);
+  put(out, s.velocity_gradient);
+  put_vec(out, s.pair_first);
+  put_vec(out, s.pair_second);
+  put_vec(out, s.tangential_force);
+  put_vec(out, s.pair_flags);
+  put_vec(out, s.build_sx);
+  put_vec(out, s.build_sy);
+  put(out, s.build_h);
+  const dem::ContactMaterial& m = s.material;
+  out.insert(out.end(), {m.normal_stiffness, m.tangential_stiffness, m.friction, m.cohesion_force,
+                         m.damping_ratio, s.time_step, s.skin, s.time, double(s.steps),
+                         double(s.list_builds), double(s.remaps), double(s.cemented_at_reference),
+                         double(s.broken_by_sliding), double(s.broken_by_opening)});
+  const dem::EnergyLedger& e = s.energy;
+  out.insert(out.end(), {e.work_on_cell, e.friction_dissipated, e.damping_dissipated,
+                         e.breakage_released, e.initial_kinetic, e.initial_potential});
+  out.insert(out.end(),
+             {s.controller.integral(0), s.controller.integral(1), s.controller.integral(2)});
+}
+
+dem::RevState read_state(std::span<const double> data, std::size_t& offset) {
+  Reader r{data, offset};
+  if (r.next() != kMagic) throw std::runtime_error("RevMaterial state: not a serialized REV state");
+  dem::RevState s;
+  s.radius = r.vec<double>();
+  s.sx = r.vec<double>();
+  s.sy = r.vec<double>();
+  s.vx = r.vec<double>();
+  s.vy = r.vec<double>();
+  s.omega = r.vec<double>();
+  s.h = r.m2();
+  s.h_reference = r.m2();
+  s.remap = r.m2i();
+  s.velocity_gradient = r.m2();
+  s.pair_first = r.vec<std::uint32_t>();
+  s.pair_second = r.vec<std::uint32_t>();
+  s.tangential_force = r.vec<double>();
+  s.pair_flags = r.vec<std::uint8_t>();
+  s.build_sx = r.vec<double>();
+  s.build_sy = r.vec<double>();
+  s.build_h = r.m2();
+  dem::ContactMaterial& m = s.material;
+  m.normal_stiffness = r.next();
+  m.tangential_stiffness = r.next();
+  m.friction = r.next();
+  m.cohesion_force = r.next();
+  m.damping_ratio = r.next();
+  s.time_step = r.next();
+  s.skin = r.next();
+  s.time = r.next();
+  s.steps = std::uint64_t(r.next());
+  s.list_builds = std::uint64_t(r.next());
+  s.remaps = std::uint64_t(r.next());
+  s.cemented_at_reference = std::uint64_t(r.next());
+  s.broken_by_sliding = std::uint64_t(r.next());
+  s.broken_by_opening = std::uint64_t(r.next());
+  dem::EnergyLedger& e = s.energy;
+  e.work_on_cell = r.next();
+  e.friction_dissipated = r.next();
+  e.damping_dissipated = r.next();
+  e.breakage_released = r.next();
+  e.initial_kinetic = r.next();
+  e.initial_potential = r.next();
+  s.controller.integral(0) = r.next();
+  s.controller.integral(1) = r.next();
+  s.controller.integral(2) = r.next();
+  return s;
+}
+
+// ---- the material
+// --------------------------------------------------------------------------------
+
+RevMaterial::RevMaterial(std::vector<dem::RevState> seeds, RevLawOptions options)
+    : seeds_(std::move(seeds)), options_(options) {
+  if (seeds_.empty()) throw std::invalid_argument("RevMaterial: no REV state given");
+  if (!(options_.inertial_number > 0.0))
+    throw std::invalid_argument("RevMaterial: inertial number must be > 0");
+  if (!(options_.sigma2 > 0.0)) throw std::invalid_argument("RevMaterial: sigma2 must be > 0");
+  const Eigen::Matrix2d qqt = options_.frame * options_.frame.transpose();
+  if (!qqt.isApprox(Eigen::Matrix2d::Identity(), 1e-12))
+    throw std::invalid_argument("RevMaterial: frame must be orthogonal");
+  pool_ = std::make_unique<ThreadPool>(options_.threads);
+}
+
+RevMaterial::~RevMaterial() = default;
+
+void RevMaterial::set_threads(int threads) {
+  options_.threads = threads;
+  pool_ = std::make_unique<ThreadPool>(threads);
+}
+
+void RevMaterial::set_weak_points(std::set<std::size_t> weak_points, dem::RevState weak_state) {
+  weak_points_ = std::move(weak_points);
+  weak_state_ = std::move(weak_state);
+}
+
+void RevMaterial::initialize(std::size_t n) {
+  converged_.clear();
+  converged_.reserve(n);
+  for (std::size_t q = 0; q < n; ++q)
+    converged_.push_back(weak_points_.count(q) ? weak_state_ : seeds_[q % seeds_.size()]);
+  trial_ = converged_;
+  converged_sigma_.assign(n, Eigen::Matrix2d::Zero());
+  converged_cemented_.assign(n, 1.0);
+  converged_z_.assign(n, 0.0);
+  pool_->parallel_for(n, [&](std::size_t q) {
+    dem::Rev rev(converged_[q]);
+    const dem::RevMeasures m = dem::measure(rev);
+    converged_sigma_[q] =
+        options_.sigma2 * options_.frame.transpose() * rev.contact_stress() * options_.frame;
+    converged_cemented_[q] = m.cemented_fraction;
+    converged_z_[q] = m.coordination;
+  });
+  trial_sigma_ = converged_sigma_;
+  trial_cemented_ = converged_cemented_;
+  trial_z_ = converged_z_;
+  relax_steps_.assign(n, 0);
+}
+
+void RevMaterial::evaluate(std::span<const fem::Mat2> F_trial, std::span<fem::Mat2> P,
+                           std::span<fem::Mat4> A, fem::TangentRequest tangent) {
+  const std::size_t n = converged_.size();
+  if (F_trial.size() != n || P.size() != n)
+    throw fem::Error("RevMaterial: evaluate() with " + std::to_string(F_trial.size()) +
+                     " points, initialized with " + std::to_string(n));
+  const bool want_tangent = tangent == fem::TangentRequest::consistent;
+  if (want_tangent && A.size() != n) throw fem::Error("RevMaterial: tangent span of wrong size");
+  const Eigen::Matrix2d& Q = options_.frame;
+  const double s2 = options_.sigma2;
+  std::vector<std::string> failures(n);
+  pool_->parallel_for(n, [&](std::size_t q) {
+    const Eigen::Matrix2d& F = F_trial[q];
+    if (!F.allFinite() || !(F.determinant() > 0.0)) {
+      failures[q] = "det F <= 0 or non-finite F";
+      return;
+    }
+    if ((Q * F * Q.transpose() - dem::deformation_gradient(converged_[q])).cwiseAbs().maxCoeff() >
+        options_.max_increment) {
+      failures[q] = "trial F too far from the converged F (more than law max_increment)";
+      return;
+    }
+    try {
+      dem::Rev rev(converged_[q]);
+      const Eigen::Matrix2d F_rev = Q * F * Q.transpose();
+      const PointResponse r = drive_rev(rev, converged_[q], F_rev, options_);
+      const Eigen::Matrix2d sigma = s2 * Q.transpose() * r.sigma * Q;
+      P[q] = first_piola(sigma, F);
+      trial_sigma_[q] = sigma;
+      relax_steps_[q] = r.relax_steps;
+      const dem::RevMeasures m = dem::measure(rev);
+      trial_cemented_[q] = m.cemented_fraction;
+      trial_z_[q] = m.coordination;
+      trial_[q] = rev.state();
+      if (!P[q].allFinite()) {
+        failures[q] = "non-finite stress";
+        return;
+      }
+      if (!want_tangent) return;
+      if (options_.tangent == TangentKind::elastic) {
+        const Eigen::Matrix4d c = s2 * rotate4(contact_spatial_tangent(rev), Q.transpose());
+        A[q] = spatial_to_material_tangent(c, sigma, F);
+      } else {
+        const double h = options_.perturbation;
+        dem::Rev probe(converged_[q]);
+        for (int k = 0; k < 2; ++k)
+          for (int L = 0; L < 2; ++L) {
+            Eigen::Matrix2d Fp = F;
+            Fp(k, L) += h;
+            const PointResponse rp =
+                drive_rev(probe, converged_[q], Q * Fp * Q.transpose(), options_);
+            const Eigen::Matrix2d Pp = first_piola(s2 * Q.transpose() * rp.sigma * Q, Fp);
+            const Eigen::Matrix2d dP = (Pp - P[q]) / h;
+            for (int i = 0; i < 2; ++i)
+              for (int J = 0; J < 2; ++J) A[q](2 * i + J, 2 * k + L) = dP(i, J);
+          }
+      }
+      if (!A[q].allFinite()) failures[q] = "non-finite tangent";
+    } catch (const std::exception& e) {
+      failures[q] = e.what();
+    }
+  });
+  ++evaluations_;
+  last_relax_steps_ = 0;
+  std::size_t capped = 0;
+  for (std::size_t q = 0; q < n; ++q) {
+    last_relax_steps_ += relax_steps_[q];
+    capped += relax_steps_[q] >= options_.max_relax_steps ? 1 : 0;
+  }
+  if (std::getenv("FEMDEM_COUPLE_VERBOSE") && want_tangent && n > 0)
+    std::fprintf(stderr, "    [rev] A(point 0) diagonal / sigma2: %g %g %g %g\n",
+                 A[0](0, 0) / options_.sigma2, A[0](1, 1) / options_.sigma2,
+                 A[0](2, 2) / options_.sigma2, A[0](3, 3) / options_.sigma2);
+  if (std::getenv("FEMDEM_COUPLE_VERBOSE"))
+    std::fprintf(stderr,
+                 "    [rev] evaluate %zu: %zu points, tangent %d, relax steps %llu (mean %.0f), "
+                 "%zu at the cap\n",
+                 evaluations_, n, int(want_tangent), (unsigned long long)last_relax_steps_,
+                 double(last_relax_steps_) / double(std::max<std::size_t>(n, 1)), capped);
+  for (std::size_t q = 0; q < n; ++q)
+    if (!failures[q].empty())
+      throw fem::EvaluationFailure("REV at Gauss point " + std::to_string(q) + ": " + failures[q]);
+}
+
+void RevMaterial::commit() {
+  converged_ = trial_;
+  converged_sigma_ = trial_sigma_;
+  converged_cemented_ = trial_cemented_;
+  converged_z_ = trial_z_;
+}
+
+std::vector<double> RevMaterial::save_state() const {
+  std::vector<double> out;
+  out.push_back(static_cast<double>(converged_.size()));
+  for (const auto& s : converged_) append_state(s, out);
+  return out;
+}
+
+void RevMaterial::load_state(std::span<const double> data) {
+  std::size_t o = 0;
+  if (data.empty()) throw std::runtime_error("RevMaterial state: empty data");
+  const auto n = static_cast<std::size_t>(data[o++]);
+  std::vector<dem::RevState> states;
+  states.reserve(n);
+  for (std::size_t q = 0; q < n; ++q) states.push_back(read_state(data, o));
+  if (o != data.size()) throw std::runtime_error("RevMaterial state: trailing data");
+  // Re-derive the converged outputs from the loaded states.
+  std::vector<dem::RevState> seeds = std::move(states);
+  converged_ = seeds;
+  trial_ = converged_;
+  converged_sigma_.assign(n, Eigen::Matrix2d::Zero());
+  converged_cemented_.assign(n, 0.0);
+  converged_z_.assign(n, 0.0);
+  pool_->parallel_for(n, [&](std::size_t q) {
+    dem::Rev rev(converged_[q]);
+    const dem::RevMeasures m = dem::measure(rev);
+    converged_sigma_[q] =
+        options_.sigma2 * options_.frame.transpose() * rev.contact_stress() * options_.frame;
+    converged_cemented_[q] = m.cemented_fraction;
+    converged_z_[q] = m.coordination;
+  });
+  trial_sigma_ = converged_sigma_;
+  trial_cemented_ = converged_cemented_;
+  trial_z_ = converged_z_;
+  relax_steps_.assign(n, 0);
+}
+
+std::vector<std::string> RevMaterial::output_names() const {
+  return {"cemented_fraction", "coordination"};
+}
+
+void RevMaterial::output(std::string_view field, std::span<double> values) const {
+  const std::vector<double>* src = nullptr;
+  if (field == "cemented_fraction")
+    src = &converged_cemented_;
+  else if (field == "coordination")
+    src = &converged_z_;
+  else
+    throw fem::Error("RevMaterial: no output field '" + std::string(field) + "'");
+  std::copy(src->begin(), src->end(), values.begin());
+}
+
+}  // namespace femdem::couple

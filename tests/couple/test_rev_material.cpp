@@ -1,0 +1,272 @@
+// libcouple: the DEM REV as a FEM material (SPEC.md §5). Small REVs (60 grains) keep it fast.
+#include <catch2/catch.hpp>
+
+#include <cmath>
+
+#include "femdem/couple/rev_material.hpp"
+#include "femdem/dem/preparation.hpp"
+#include "femdem/fem/mesh.hpp"
+#include "femdem/fem/solver.hpp"
+
+using namespace femdem;
+using couple::RevLawOptions;
+using couple::RevMaterial;
+
+namespace {
+
+const dem::RevState& small_rev() {
+  static const dem::RevState state = [] {
+    dem::RevConfig config;
+    config.n_grains = 60;
+    config.seed = 42;
+    return dem::prepare_rev(config);
+  }();
+  return state;
+}
+
+RevLawOptions fast_options(int threads = 1) {
+  RevLawOptions o;
+  o.sigma2 = 100.0;
+  o.inertial_number = 1e-2;  // few DEM steps per evaluation: a test, not a physics run
+  o.unbalanced_tolerance = 1e-2;
+  o.kinetic_tolerance = 1e-4;
+  o.max_relax_steps = 2000;
+  o.threads = threads;
+  return o;
+}
+
+Eigen::Matrix2d trial_F(double scale = 1.0) {
+  Eigen::Matrix2d F;
+  F << 1.0 - 3e-3 * scale, 1e-3 * scale, -5e-4 * scale, 1.0 + 1e-3 * scale;
+  return F;
+}
+
+double rel(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b) {
+  return (a - b).cwiseAbs().maxCoeff() / std::max(1e-300, b.cwiseAbs().maxCoeff());
+}
+
+// The frozen-contact affine stress: grain centres follow x -> (I + G) x (reduced coordinates
+// kept, h -> (I + G) h), no grain rotation, contact set and flags frozen, tangential spring
+// loaded by -kt t.(G l). Evaluated by libdem's own force loop (evaluate_forces, dt = 0).
+Eigen::Matrix2d affine_stress(const dem::RevState& base, const Eigen::Matrix2d& G) {
+  dem::Rev probe(base);
+  dem::RevState s = base;
+  for (std::size_t k = 0; k < s.pair_first.size(); ++k) {
+    const Eigen::Vector2d l = probe.branch(s.pair_first[k], s.pair_second[k]);
+    if (s.radius[s.pair_first[k]] + s.radius[s.pair_second[k]] - l.norm() <= 0.0) continue;
+    const Eigen::Vector2d n = l.normalized(), t(-n.y(), n.x());
+    s.tangential_force[k] -= s.material.tangential_stiffness * t.dot(G * l);
+  }
+  s.h = (Eigen::Matrix2d::Identity() + G) * base.h;
+  dem::Rev rev(s);
+  return rev.contact_stress();
+}
+
+dem::RevState frozen_base() {
+  dem::RevState s = small_rev();
+  // No velocities (no damping force), no Coulomb limit within reach, no sliding flags.
+  std::fill(s.vx.begin(), s.vx.end(), 0.0);
+  std::fill(s.vy.begin(), s.vy.end(), 0.0);
+  std::fill(s.omega.begin(), s.omega.end(), 0.0);
+  s.velocity_gradient.setZero();
+  s.material.friction = 1e6;
+  for (auto& f : s.pair_flags) f &= static_cast<std::uint8_t>(~dem::kSliding);
+  return s;
+}
+
+}  // namespace
+
+TEST_CASE("restart: the same trial from the same converged state is bitwise identical",
+          "[couple]") {
+  RevMaterial m({small_rev()}, fast_options());
+  m.initialize(2);
+  std::vector<fem::Mat2> F{trial_F(), trial_F(-0.5)}, F_other{trial_F(2.0), trial_F(1.5)};
+  std::vector<fem::Mat2> P1(2), P2(2), P3(2);
+  std::vector<fem::Mat4> A1(2), A2(2), A3(2);
+  m.evaluate(F, P1, A1, fem::TangentRequest::consistent);
+  m.evaluate(F_other, P2, A2, fem::TangentRequest::consistent);  // a rejected trial
+  m.evaluate(F, P3, A3, fem::TangentRequest::consistent);
+  for (int q = 0; q < 2; ++q) {
+    CHECK(P1[q] == P3[q]);
+    CHECK(A1[q] == A3[q]);
+    CHECK(P1[q] != P2[q]);
+  }
+  // Serialized converged states restore the same future.
+  m.commit();
+  const std::vector<double> saved = m.save_state();
+  RevMaterial m2({small_rev()}, fast_options());
+  m2.initialize(2);
+  m2.load_state(saved);
+  m.evaluate(F_other, P1, A1, fem::TangentRequest::none);
+  m2.evaluate(F_other, P2, A2, fem::TangentRequest::none);
+  for (int q = 0; q < 2; ++q) CHECK(P1[q] == P2[q]);
+}
+
+TEST_CASE("elastic tangent = finite differences of the frozen-contact affine stress", "[couple]") {
+  const dem::RevState base = frozen_base();
+  for (int cohesion = 0; cohesion < 2; ++cohesion) {
+    dem::RevState s = base;
+    if (!cohesion) s.material.cohesion_force = 0.0;
+    s.h = (Eigen::Matrix2d() << 1.01, 0.02, -0.01, 0.98).finished() * s.h;  // a deformed cell
+    const dem::Rev rev(s);
+    const Eigen::Matrix4d c = couple::contact_spatial_tangent(rev);
+    const double eps = 1e-7;
+    Eigen::Matrix4d fd;
+    for (int k = 0; k < 2; ++k)
+      for (int l = 0; l < 2; ++l) {
+        Eigen::Matrix2d G = Eigen::Matrix2d::Zero();
+        G(k, l) = eps;
+        const Eigen::Matrix2d d = (affine_stress(s, G) - affine_stress(s, -G)) / (2 * eps);
+        for (int i = 0; i < 2; ++i)
+          for (int j = 0; j < 2; ++j) fd(2 * i + j, 2 * k + l) = d(i, j);
+      }
+    INFO("cohesion " << cohesion << "\nc =\n" << c << "\nfd =\n" << fd);
+    CHECK(rel(c, fd) < 1e-6);
+    // Sign: an axial compression makes sigma11 more compressive (tension positive).
+    CHECK(c(0, 0) > 0.0);
+    CHECK(c(3, 3) > 0.0);
+    // Stress consistency: the tangent's sigma is libdem's contact stress.
+    CHECK(rel(affine_stress(s, Eigen::Matrix2d::Zero()), rev.contact_stress()) < 1e-12);
+  }
+}
+
+TEST_CASE("spatial -> material tangent conversion matches dP/dF (compressible neo-Hookean)",
+          "[couple]") {
+  const double mu = 3.0, lambda = 5.0;
+  auto cauchy = [&](const Eigen::Matrix2d& F) {
+    const double J = F.determinant();
+    return Eigen::Matrix2d((mu / J) * (F * F.transpose() - Eigen::Matrix2d::Identity()) +
+                           (lambda * std::log(J) / J) * Eigen::Matrix2d::Identity());
+  };
+  Eigen::Matrix2d F0;
+  F0 << 1.1, 0.3, -0.2, 0.9;
+  const double eps = 1e-6;
+  Eigen::Matrix4d c, A_fd;
+  for (int k = 0; k < 2; ++k)
+    for (int l = 0; l < 2; ++l) {
+      Eigen::Matrix2d E = Eigen::Matrix2d::Zero();
+      E(k, l) = eps;
+      const Eigen::Matrix2d I = Eigen::Matrix2d::Identity();
+      const Eigen::Matrix2d ds = (cauchy((I + E) * F0) - cauchy((I - E) * F0)) / (2 * eps);
+      const Eigen::Matrix2d dP = (couple::first_piola(cauchy(F0 + E), F0 + E) -
+                                  couple::first_piola(cauchy(F0 - E), F0 - E)) /
+                                 (2 * eps);
+      for (int i = 0; i < 2; ++i)
+        for (int j = 0; j < 2; ++j) {
+          c(2 * i + j, 2 * k + l) = ds(i, j);
+          A_fd(2 * i + j, 2 * k + l) = dP(i, j);
+        }
+    }
+  const Eigen::Matrix4d A = couple::spatial_to_material_tangent(c, cauchy(F0), F0);
+  INFO("A =\n" << A << "\nA_fd =\n" << A_fd);
+  CHECK(rel(A, A_fd) < 1e-6);
+}
+
+TEST_CASE("thread count 1 vs 2: bitwise identical responses", "[couple]") {
+  const Eigen::Matrix2d R = Eigen::Rotation2Dd(0.3).toRotationMatrix();
+  std::vector<dem::RevState> seeds{small_rev(), couple::rotated(small_rev(), R)};
+  std::vector<fem::Mat2> F(6);
+  for (int q = 0; q < 6; ++q)
+    F[q] = (q % 2 ? R : Eigen::Matrix2d::Identity()) * trial_F(0.3 * q - 0.7);
+  std::vector<fem::Mat2> P1(6), P2(6);
+  std::vector<fem::Mat4> A1(6), A2(6);
+  RevMaterial one(seeds, fast_options(1)), two(seeds, fast_options(2));
+  one.initialize(6);
+  two.initialize(6);
+  one.evaluate(F, P1, A1, fem::TangentRequest::consistent);
+  two.evaluate(F, P2, A2, fem::TangentRequest::consistent);
+  for (int q = 0; q < 6; ++q) {
+    CHECK(P1[q] == P2[q]);
+    CHECK(A1[q] == A2[q]);
+  }
+}
+
+TEST_CASE("a superposed rigid rotation gives P = R P0", "[couple]") {
+  RevLawOptions o = fast_options();
+  // Fixed relaxation length, so that the number of DEM steps cannot depend on round-off.
+  o.unbalanced_tolerance = 0.0;
+  o.kinetic_tolerance = 0.0;
+  o.max_relax_steps = 500;
+  const Eigen::Matrix2d R = Eigen::Rotation2Dd(0.7).toRotationMatrix();
+  RevMaterial m0({small_rev()}, o), m1({couple::rotated(small_rev(), R)}, o);
+  m0.initialize(1);
+  m1.initialize(1);
+  std::vector<fem::Mat2> F0{trial_F()}, F1{R * trial_F()}, P0(1), P1(1);
+  std::vector<fem::Mat4> A;
+  m0.evaluate(F0, P0, A, fem::TangentRequest::none);
+  m1.evaluate(F1, P1, A, fem::TangentRequest::none);
+  const double e = rel(P1[0], R * P0[0]);
+  INFO("relative difference " << e);
+  CHECK(e < 1e-8);
+}
+
+TEST_CASE("perturbation tangent agrees with the elastic one at small strain", "[couple]") {
+  // Not an identity (relaxation and sliding soften the REV): the same order of magnitude and the
+  // sign of the axial terms.
+  RevLawOptions o = fast_options();
+  RevMaterial el({small_rev()}, o);
+  o.tangent = couple::TangentKind::perturbation;
+  o.perturbation = 1e-4;
+  RevMaterial pe({small_rev()}, o);
+  el.initialize(1);
+  pe.initialize(1);
+  std::vector<fem::Mat2> F{trial_F(0.1)}, P(1);
+  std::vector<fem::Mat4> Ae(1), Ap(1);
+  el.evaluate(F, P, Ae, fem::TangentRequest::consistent);
+  pe.evaluate(F, P, Ap, fem::TangentRequest::consistent);
+  INFO("elastic\n" << Ae[0] << "\nperturbation\n" << Ap[0]);
+  CHECK(Ap[0](0, 0) > 0.0);
+  CHECK(Ap[0](3, 3) > 0.0);
+  CHECK(Ap[0](0, 0) < 2.0 * Ae[0](0, 0));
+  CHECK(Ap[0](0, 0) > 0.05 * Ae[0](0, 0));
+}
+
+TEST_CASE(
+    "1x1 Q8 biaxial: Gauss-point stress = stand-alone REV replayed through the same F history",
+    "[couple]") {
+  RevLawOptions o = fast_options();
+  o.frame << 0, 1, 1, 0;  // REV axis 1 = FEM y (vertical)
+  auto material = std::make_shared<RevMaterial>(std::vector<dem::RevState>{small_rev()}, o);
+  fem::RectangleSpec spec;
+  spec.width = 0.05;
+  spec.height = 0.1;
+  const fem::Mesh mesh = fem::make_rectangle_mesh(spec);
+  fem::NewtonOptions newton;
+  newton.residual_tolerance = 1e-3;
+  newton.max_iterations = 30;
+  fem::StaticSolver solver(mesh, fem::Kinematics::large, {{"domain", material}}, newton);
+  fem::Stage stage;
+  stage.duration = 1.0;
+  stage.increments = 3;
+  fem::ImposedDisplacement bottom{"bottom", {}}, corner{"corner", {}}, top{"top", {}};
+  bottom.component[1].active = true;
+  corner.component[0].active = true;
+  top.component[1].active = true;
+  top.component[1].total = -0.003 * spec.height;
+  stage.displacements = {bottom, corner, top};
+  stage.pressures = {{"left", o.sigma2, o.sigma2}, {"right", o.sigma2, o.sigma2}};
+  std::vector<std::vector<Eigen::Matrix2d>> F_history, P_history;
+  solver.run_stage(stage, [&](const fem::IncrementReport&) {
+    F_history.push_back(solver.deformation_gradients());
+    P_history.push_back(solver.stresses());
+  });
+  REQUIRE(F_history.size() >= 3);  // step growth or cutting may change the count
+  const Eigen::Matrix2d Q = o.frame;
+  for (std::size_t q = 0; q < 4; ++q) {
+    dem::Rev rev(small_rev());
+    dem::RevState state = small_rev();
+    for (std::size_t n = 0; n < F_history.size(); ++n) {
+      const Eigen::Matrix2d F = F_history[n][q];
+      const couple::PointResponse r = couple::drive_rev(rev, state, Q * F * Q.transpose(), o);
+      state = rev.state();
+      const Eigen::Matrix2d P = couple::first_piola(o.sigma2 * Q.transpose() * r.sigma * Q, F);
+      INFO("point " << q << " increment " << n << "\nP_fem\n"
+                    << P_history[n][q] << "\nP_rev\n"
+                    << P);
+      CHECK(rel(P, P_history[n][q]) < 1e-13);
+    }
+  }
+  // The REV was compressed vertically: sigma_yy more compressive than the lateral -sigma2.
+  const Eigen::Matrix2d P = P_history.back()[0];
+  CHECK(-P(1, 1) > 1.05 * o.sigma2);
+}

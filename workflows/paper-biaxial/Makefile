@@ -1,0 +1,31 @@
+# The paper's FEMxDEM biaxial test (SPEC.md §6, docs/couple.md).
+#   make quick   2 x 4 Q8, 80-grain REVs, 5 % axial strain: about two minutes on 2 cores
+#   make paper   8 x 16 Q8 (512 REVs of 400 grains), 10 % in 100 increments: hours
+# Data and figures land in out-quick/ and out-paper/ (fig5.png: macro q/sigma2 and eps_v against
+# eps11 with the single-REV dem-run curve; fig7.png: principal stresses of two Gauss points).
+BUILD   ?= ../../build
+FEMDEM  ?= $(BUILD)/bin/femdem
+DEMRUN  ?= $(BUILD)/bin/dem-run
+PYTHON  ?= /usr/bin/python3
+THREADS ?= 0
+STRAIN_quick = 0.05
+STRAIN_paper = 0.1
+
+.PHONY: quick paper clean
+quick: out-quick/fig5.png
+paper: out-paper/fig5.png
+
+.PRECIOUS: out-%/history.csv out-%/rev-biaxial.csv
+out-%/history.csv: %.yaml
+	$(FEMDEM) run --scene $< --out out-$* --threads $(THREADS)
+
+# The single REV (the one every Gauss point starts from) under the stand-alone biaxial path.
+out-%/rev-biaxial.csv: out-%/history.csv
+	$(DEMRUN) --rev out-$*/rev.h5 --path biaxial --strain $(STRAIN_$*) --inertial-number 1e-3 \
+	  --output-every 0.0005 --csv $@
+
+out-%/fig5.png: out-%/history.csv out-%/rev-biaxial.csv plot.py
+	$(PYTHON) plot.py out-$*
+
+clean:
+	rm -rf out-quick out-paper

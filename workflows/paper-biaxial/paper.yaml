@@ -1,0 +1,15 @@
+# The paper's case (SPEC.md §6): 8 x 16 = 128 Q8 elements, 4 Gauss points each = 512 REVs of 400
+# disks, 10 % axial strain in 100 increments. The same REV everywhere; localization is seeded
+# deterministically by one weakened element (cell column 0, row 5: element id 41) whose REV has
+# the reduced cohesion p* = 0.5, re-equilibrated at sigma2.
+geometry: {width: 0.05, height: 0.1, nx: 8, ny: 16}
+rev:
+  config: {n_grains: 400, seed: 1}
+sigma2: 100.0e3          # Pa
+loading: {axial_strain: 0.1, increments: 100}
+law:
+  inertial_number: 1.0e-3
+  tangent: elastic
+  relaxation: {unbalanced_tolerance: 0, kinetic_tolerance: 0, max_steps: 200, per_deform_step: 0.3}
+newton: {strategy: full, residual_tolerance: 2.0e-2, max_iterations: 30}
+imperfection: {cells: [[0, 5]], p_star: 0.5}
