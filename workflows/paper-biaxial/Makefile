@@ -16,7 +16,7 @@ quick: out-quick/fig5.png
 paper: out-paper/fig5.png
 
 .PRECIOUS: out-%/history.csv out-%/rev-biaxial.csv
-out-%/history.csv: %.yaml
+out-%/history.csv: %.yaml $(FEMDEM)
 	$(FEMDEM) run --scene $< --out out-$* --threads $(THREADS)
 
 # The single REV (the one every Gauss point starts from) under the stand-alone biaxial path.
