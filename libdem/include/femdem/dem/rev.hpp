@@ -79,11 +79,8 @@ class Rev {
   std::vector<double> pair_damping_;  // damping coefficient per pair, derived from the radii
   std::vector<double> inverse_mass_, inverse_inertia_;  // per grain, derived from the radii
   Eigen::Matrix2d build_h_inverse_ = Eigen::Matrix2d::Identity();
-  double motion_bound_ = 0.0;
-  std::vector<std::uint32_t> touching_pairs_;  // pass-1 output of the contact loop  // upper bound
-                                               // of any grain's displacement since the build
+  double motion_bound_ = 0.0;  // upper bound of any grain's displacement since the build
   Eigen::Matrix2d contact_stress_ = Eigen::Matrix2d::Zero();
-  double contact_force_sum_ = 0.0;     // sum of |f| over touching contacts
   double branch_stiffness_sum_ = 0.0;  // sum of kn |l|^2 over touching contacts (servo gain)
   std::size_t touching_ = 0;
   double max_radius_ = 0.0;
