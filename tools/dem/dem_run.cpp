@@ -125,7 +125,8 @@ int main(int argc, char** argv) {
   try {
     RevState initial = load_rev(args.required("--rev"));
     const double dt_scale = args.number("--time-step-scale");
-    if (!(dt_scale > 0.0 && dt_scale <= 2.0)) args.usage_error("--time-step-scale must be in (0, 2]");
+    if (!(dt_scale > 0.0 && dt_scale <= 2.0))
+      args.usage_error("--time-step-scale must be in (0, 2]");
     initial.time_step *= dt_scale;
     Rev rev(initial);
     const std::string path_name = args.get("--path");
