@@ -251,14 +251,13 @@ void RevMaterial::set_weak_points(std::set<std::size_t> weak_points, dem::RevSta
   weak_state_ = std::move(weak_state);
 }
 
-void RevMaterial::initialize(std::size_t n) {
-  converged_.clear();
-  converged_.reserve(n);
-  for (std::size_t q = 0; q < n; ++q)
-    converged_.push_back(weak_points_.count(q) ? weak_state_ : seeds_[q % seeds_.size()]);
+// Stress, cemented fraction and coordination of every converged state (after initialize or
+// load_state), and the trial copies of them.
+void RevMaterial::derive_converged_outputs() {
+  const std::size_t n = converged_.size();
   trial_ = converged_;
   converged_sigma_.assign(n, Eigen::Matrix2d::Zero());
-  converged_cemented_.assign(n, 1.0);
+  converged_cemented_.assign(n, 0.0);
   converged_z_.assign(n, 0.0);
   pool_->parallel_for(n, [&](std::size_t q) {
     dem::Rev rev(converged_[q]);
@@ -272,6 +271,14 @@ void RevMaterial::initialize(std::size_t n) {
   trial_cemented_ = converged_cemented_;
   trial_z_ = converged_z_;
   relax_steps_.assign(n, 0);
+}
+
+void RevMaterial::initialize(std::size_t n) {
+  converged_.clear();
+  converged_.reserve(n);
+  for (std::size_t q = 0; q < n; ++q)
+    converged_.push_back(weak_points_.count(q) ? weak_state_ : seeds_[q % seeds_.size()]);
+  derive_converged_outputs();
 }
 
 void RevMaterial::evaluate(std::span<const fem::Mat2> F_trial, std::span<fem::Mat2> P,
@@ -383,22 +390,7 @@ void RevMaterial::load_state(std::span<const double> data) {
   // Re-derive the converged outputs from the loaded states.
   std::vector<dem::RevState> seeds = std::move(states);
   converged_ = seeds;
-  trial_ = converged_;
-  converged_sigma_.assign(n, Eigen::Matrix2d::Zero());
-  converged_cemented_.assign(n, 0.0);
-  converged_z_.assign(n, 0.0);
-  pool_->parallel_for(n, [&](std::size_t q) {
-    dem::Rev rev(converged_[q]);
-    const dem::RevMeasures m = dem::measure(rev);
-    converged_sigma_[q] =
-        options_.sigma2 * options_.frame.transpose() * rev.contact_stress() * options_.frame;
-    converged_cemented_[q] = m.cemented_fraction;
-    converged_z_[q] = m.coordination;
-  });
-  trial_sigma_ = converged_sigma_;
-  trial_cemented_ = converged_cemented_;
-  trial_z_ = converged_z_;
-  relax_steps_.assign(n, 0);
+  derive_converged_outputs();
 }
 
 std::vector<std::string> RevMaterial::output_names() const {

@@ -120,6 +120,7 @@ class RevMaterial final : public fem::MaterialModel {
   std::size_t evaluations() const { return evaluations_; }
 
  private:
+  void derive_converged_outputs();
   std::vector<dem::RevState> seeds_;
   std::set<std::size_t> weak_points_;
   dem::RevState weak_state_;
