@@ -30,6 +30,39 @@ void check_finite(const RevState& state, const Eigen::Matrix2d& stress) {
   }
 }
 
+// The per-grain loops of a step, as free functions over raw arrays so that the compiler sees
+// they do not alias and vectorizes them.
+void kick(std::size_t n, double dt, const double* __restrict fx, const double* __restrict fy,
+          const double* __restrict tq, const double* __restrict inv_mass,
+          const double* __restrict inv_inertia, double* __restrict vx, double* __restrict vy,
+          double* __restrict omega) {
+  for (std::size_t i = 0; i < n; ++i) {
+    vx[i] += dt * fx[i] * inv_mass[i];
+    vy[i] += dt * fy[i] * inv_mass[i];
+    omega[i] += dt * tq[i] * inv_inertia[i];
+  }
+}
+
+// Moves the grains by dt h_mid^-1 v (m = dt h_mid^-1) and returns the largest squared speed.
+double drift(std::size_t n, const Eigen::Matrix2d& m, const double* __restrict vx,
+             const double* __restrict vy, double* __restrict sx, double* __restrict sy) {
+  const double m00 = m(0, 0), m01 = m(0, 1), m10 = m(1, 0), m11 = m(1, 1);
+  for (std::size_t i = 0; i < n; ++i) {
+    sx[i] = detail::wrap_unit(sx[i] + m00 * vx[i] + m01 * vy[i]);
+    sy[i] = detail::wrap_unit(sy[i] + m10 * vx[i] + m11 * vy[i]);
+  }
+  // Four partial maxima: the reduction then pipelines (max is exact, so the order is free).
+  double partial[4] = {0.0, 0.0, 0.0, 0.0};
+  std::size_t i = 0;
+  for (; i + 4 <= n; i += 4)
+    for (int lane = 0; lane < 4; ++lane) {
+      const double v2 = vx[i + lane] * vx[i + lane] + vy[i + lane] * vy[i + lane];
+      partial[lane] = v2 > partial[lane] ? v2 : partial[lane];
+    }
+  for (; i < n; ++i) partial[0] = std::max(partial[0], vx[i] * vx[i] + vy[i] * vy[i]);
+  return std::max(std::max(partial[0], partial[1]), std::max(partial[2], partial[3]));
+}
+
 }  // namespace
 
 std::size_t RevState::memory_bytes() const {
@@ -266,35 +299,16 @@ void Rev::update_cell_and_grains(const Eigen::Matrix2d& next_velocity_gradient,
   state_.energy.work_on_cell += area * (contact_stress_.cwiseProduct(mean_l)).sum() * dt;
 
   // Kick, with the per-grain inverse mass and inertia of the workspace.
-  double* __restrict vx = state_.vx.data();
-  double* __restrict vy = state_.vy.data();
-  double* __restrict omega = state_.omega.data();
-  double* __restrict sx = state_.sx.data();
-  double* __restrict sy = state_.sy.data();
-  const double* __restrict fx = force_x_.data();
-  const double* __restrict fy = force_y_.data();
-  const double* __restrict tq = torque_.data();
-  const double* __restrict inv_mass = inverse_mass_.data();
-  const double* __restrict inv_inertia = inverse_inertia_.data();
-  for (std::size_t i = 0; i < n; ++i) {
-    vx[i] += dt * fx[i] * inv_mass[i];
-    vy[i] += dt * fy[i] * inv_mass[i];
-    omega[i] += dt * tq[i] * inv_inertia[i];
-  }
+  kick(n, dt, force_x_.data(), force_y_.data(), torque_.data(), inverse_mass_.data(),
+       inverse_inertia_.data(), state_.vx.data(), state_.vy.data(), state_.omega.data());
   // Drift: cell, then grains in reduced coordinates with the mid-step cell.
   const Eigen::Matrix2d h_next =
       next_h ? *next_h : Eigen::Matrix2d(cayley_step(next_velocity_gradient, dt) * state_.h);
   const Eigen::Matrix2d mid_inverse = (0.5 * (state_.h + h_next)).inverse();
   state_.h = h_next;
   state_.velocity_gradient = next_velocity_gradient;
-  const double m00 = mid_inverse(0, 0) * dt, m01 = mid_inverse(0, 1) * dt,
-               m10 = mid_inverse(1, 0) * dt, m11 = mid_inverse(1, 1) * dt;
-  double max_speed2 = 0.0;
-  for (std::size_t i = 0; i < n; ++i) {
-    sx[i] = detail::wrap_unit(sx[i] + m00 * vx[i] + m01 * vy[i]);
-    sy[i] = detail::wrap_unit(sy[i] + m10 * vx[i] + m11 * vy[i]);
-    max_speed2 = std::max(max_speed2, vx[i] * vx[i] + vy[i] * vy[i]);
-  }
+  const double max_speed2 = drift(n, (mid_inverse * dt).eval(), state_.vx.data(), state_.vy.data(),
+                                  state_.sx.data(), state_.sy.data());
   // Bound on how far any grain moved since the list was built (1 % margin for the change of
   // cell between h_mid and h in the exact test).
   motion_bound_ += 1.01 * std::sqrt(max_speed2) * dt;
