@@ -108,3 +108,26 @@ TEST_CASE("bad REV files are refused with the file and the item named", "[io][re
   CHECK_THROWS_AS(load_rev(path), DemError);
   std::remove(path.c_str());
 }
+
+TEST_CASE("results do not depend on the neighbour-list skin (when the list is rebuilt)",
+          "[io][neighbours]") {
+  // Forces add up in sorted pair order and pairs out of contact add nothing, so the skin only
+  // changes how often the list is rebuilt, never a bit of the result.
+  RevConfig config;
+  config.n_grains = 60;
+  config.seed = 9;
+  config.skin = 0.1;
+  Rev thin(prepare_rev(config));
+  config.skin = 0.4;
+  Rev thick(prepare_rev(config));
+  REQUIRE(thin.state().sx == thick.state().sx);
+  REQUIRE(thin.state().vx == thick.state().vx);
+  REQUIRE(thin.state().h == thick.state().h);
+  const CellControl control = CellControl::biaxial(1e-3, 1.0);
+  thin.advance(control, 3000);
+  thick.advance(control, 3000);
+  CHECK(thin.state().list_builds > thick.state().list_builds);
+  REQUIRE(thin.state().sx == thick.state().sx);
+  REQUIRE(thin.state().omega == thick.state().omega);
+  REQUIRE(thin.contact_stress() == thick.contact_stress());
+}

@@ -26,7 +26,7 @@ struct RevConfig {
   double d_min_over_d_max = 0.5;  // diameters uniform in [d_min, d_max], mean 1
   double damping_ratio = 0.7;     // normal viscous damping / critical damping of the pair
   double dt_fraction = 0.2;       // dt = dt_fraction sqrt(m_min / max(kn, 3 kt))
-  double skin = 0.2;              // neighbour-list skin, in mean diameters
+  double skin = 0.15;             // neighbour-list skin, in mean diameters
   PreparationConfig preparation;
 };
 

@@ -64,7 +64,7 @@ struct RevState {
 
   ContactMaterial material;
   double time_step = 0.0;
-  double skin = 0.2;
+  double skin = 0.15;
   double time = 0.0;
   std::uint64_t steps = 0;
   std::uint64_t list_builds = 0;
