@@ -7,7 +7,8 @@
 # Environment (all optional): BUILD_DIR (default build-bench), LMP (default lmp), STEPS (10000),
 # WARMUP (2000), REPEATS (3), RATE (1e-3), SEED (1), N_GRAINS (400), SKIN (the REV's, 0.2),
 # PIN_CPU (a CPU number: run both codes under taskset -c PIN_CPU), OUT_DIR (bench/lammps/out),
-# SKIP_BUILD (non-empty: use the binaries already in BUILD_DIR/bin).
+# SKIP_BUILD (non-empty: use the binaries already in BUILD_DIR/bin), LEDGER (on/off: the
+# per-contact energy ledger of dem-bench; off is the Gauss-point configuration of the coupling).
 # Writes OUT_DIR/compare.csv (code,us_per_step,steps,contacts,pairs,list_builds,ratio_to_lammps,
 # cpu_us_per_step,cpu_ratio_to_lammps; best wall time of the repeats, and best CPU time, which
 # other tenants of a shared machine disturb less) and OUT_DIR/compare_runs.csv (every repeat).
@@ -95,7 +96,7 @@ PY
   # (d) femdem on the same REV, same dt, same number of steps.
   bench_out="$out/dem-bench_$r.txt"
   "${pin[@]}" "$bin/dem-bench" --rev "$rev" --steps "$steps" --warmup "$warmup" --repeats 1 \
-    --rate "$rate" > "$bench_out" || die "dem-bench failed"
+    --rate "$rate" --energy-ledger "${LEDGER:-on}" > "$bench_out" || die "dem-bench failed"
   echo "femdem,$r,$(value us_per_step "$bench_out"),$(value cpu_us_per_step "$bench_out"),$steps,$(value contacts "$bench_out"),$(value pairs "$bench_out"),$(value list_builds "$bench_out")" >> "$runs"
   tail -2 "$runs" | sed 's/^/  /'
 done
