@@ -278,6 +278,9 @@ void RevMaterial::initialize(std::size_t n) {
   converged_.reserve(n);
   for (std::size_t q = 0; q < n; ++q)
     converged_.push_back(weak_points_.count(q) ? weak_state_ : seeds_[q % seeds_.size()]);
+  // Gauss points need the stress, not the per-contact dissipation ledger (the cell work, for
+  // Hill-Mandel, is always kept): the contact loop is ~20 % cheaper without it.
+  for (dem::RevState& state : converged_) state.track_energy = false;
   derive_converged_outputs();
 }
 
