@@ -47,20 +47,6 @@ PointResponse drive_rev(dem::Rev& rev, const dem::RevState& start, const Eigen::
 
 // ---- state transforms ------------------------------------------------------------------------
 
-dem::RevState rotated(const dem::RevState& state, const Eigen::Matrix2d& R) {
-  dem::RevState out = state;
-  out.h = R * state.h;
-  // h_reference is kept, so that F = h remap^-1 h_ref^-1 becomes R F.
-  out.build_h = R * state.build_h;
-  out.velocity_gradient = R * state.velocity_gradient * R.transpose();
-  for (std::size_t i = 0; i < state.size(); ++i) {
-    const Eigen::Vector2d v = R * Eigen::Vector2d(state.vx[i], state.vy[i]);
-    out.vx[i] = v.x();
-    out.vy[i] = v.y();
-  }
-  return out;
-}
-
 dem::RevState weakened(const dem::RevState& state, double p_star, std::uint64_t max_steps) {
   dem::Rev rev(state);
   dem::ContactMaterial material = state.material;
@@ -255,6 +241,9 @@ void RevMaterial::set_weak_points(std::set<std::size_t> weak_points, dem::RevSta
 // load_state), and the trial copies of them.
 void RevMaterial::derive_converged_outputs() {
   const std::size_t n = converged_.size();
+  // Gauss points need the stress, not the per-contact dissipation ledger (the cell work, for
+  // Hill-Mandel, is always kept); the serialized states do not carry the flag either.
+  for (dem::RevState& state : converged_) state.track_energy = false;
   trial_ = converged_;
   converged_sigma_.assign(n, Eigen::Matrix2d::Zero());
   converged_cemented_.assign(n, 0.0);
@@ -278,9 +267,6 @@ void RevMaterial::initialize(std::size_t n) {
   converged_.reserve(n);
   for (std::size_t q = 0; q < n; ++q)
     converged_.push_back(weak_points_.count(q) ? weak_state_ : seeds_[q % seeds_.size()]);
-  // Gauss points need the stress, not the per-contact dissipation ledger (the cell work, for
-  // Hill-Mandel, is always kept): the contact loop is ~20 % cheaper without it.
-  for (dem::RevState& state : converged_) state.track_energy = false;
   derive_converged_outputs();
 }
 

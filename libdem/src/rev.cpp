@@ -77,6 +77,20 @@ Eigen::Matrix2d deformation_gradient(const RevState& state) {
   return state.h * state.remap.cast<double>().inverse() * state.h_reference.inverse();
 }
 
+RevState rotated(const RevState& state, const Eigen::Matrix2d& R, RotationReference reference) {
+  RevState out = state;
+  out.h = R * state.h;
+  out.build_h = R * state.build_h;
+  if (reference == RotationReference::kRotate) out.h_reference = R * state.h_reference;
+  out.velocity_gradient = R * state.velocity_gradient * R.transpose();
+  for (std::size_t i = 0; i < state.size(); ++i) {
+    const Eigen::Vector2d v = R * Eigen::Vector2d(state.vx[i], state.vy[i]);
+    out.vx[i] = v.x();
+    out.vy[i] = v.y();
+  }
+  return out;
+}
+
 Rev::Rev(RevState state) {
   set_state(state);
 }

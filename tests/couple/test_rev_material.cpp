@@ -164,7 +164,8 @@ TEST_CASE("spatial -> material tangent conversion matches dP/dF (compressible ne
 
 TEST_CASE("thread count 1 vs 2: bitwise identical responses", "[couple]") {
   const Eigen::Matrix2d R = Eigen::Rotation2Dd(0.3).toRotationMatrix();
-  std::vector<dem::RevState> seeds{small_rev(), couple::rotated(small_rev(), R)};
+  std::vector<dem::RevState> seeds{small_rev(),
+                                   dem::rotated(small_rev(), R, dem::RotationReference::kKeep)};
   std::vector<fem::Mat2> F(6);
   for (int q = 0; q < 6; ++q)
     F[q] = (q % 2 ? R : Eigen::Matrix2d::Identity()) * trial_F(0.3 * q - 0.7);
@@ -188,7 +189,8 @@ TEST_CASE("a superposed rigid rotation gives P = R P0", "[couple]") {
   o.kinetic_tolerance = 0.0;
   o.max_relax_steps = 500;
   const Eigen::Matrix2d R = Eigen::Rotation2Dd(0.7).toRotationMatrix();
-  RevMaterial m0({small_rev()}, o), m1({couple::rotated(small_rev(), R)}, o);
+  RevMaterial m0({small_rev()}, o),
+      m1({dem::rotated(small_rev(), R, dem::RotationReference::kKeep)}, o);
   m0.initialize(1);
   m1.initialize(1);
   std::vector<fem::Mat2> F0{trial_F()}, F1{R * trial_F()}, P0(1), P1(1);

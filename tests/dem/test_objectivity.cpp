@@ -15,22 +15,6 @@ Eigen::Matrix2d rotation(double angle) {
   return r;
 }
 
-// Rotate every vector of the state; reduced coordinates and the scalar contact history are
-// frame-free and stay as they are.
-RevState rotated(const RevState& s, const Eigen::Matrix2d& r) {
-  RevState out = s;
-  out.h = r * s.h;
-  out.h_reference = r * s.h_reference;
-  out.build_h = r * s.build_h;
-  out.velocity_gradient = r * s.velocity_gradient * r.transpose();
-  for (std::size_t i = 0; i < s.size(); ++i) {
-    const Eigen::Vector2d v = r * Eigen::Vector2d(s.vx[i], s.vy[i]);
-    out.vx[i] = v.x();
-    out.vy[i] = v.y();
-  }
-  return out;
-}
-
 }  // namespace
 
 TEST_CASE("rotating the REV rotates its stress", "[objectivity]") {
@@ -45,7 +29,7 @@ TEST_CASE("rotating the REV rotates its stress", "[objectivity]") {
 
   for (double angle : {0.3, 1.234, 2.9}) {
     const Eigen::Matrix2d r = rotation(angle);
-    Rev turned(rotated(original.state(), r));
+    Rev turned(rotated(original.state(), r, RotationReference::kRotate));
     const Eigen::Matrix2d expected = r * original.contact_stress() * r.transpose();
     INFO("angle " << angle);
     // Single evaluation: round-off only.

@@ -76,10 +76,6 @@ Eigen::Matrix2d first_piola(const Eigen::Matrix2d& sigma, const Eigen::Matrix2d&
 /// Transform a 4th-order tensor stored as Mat4 by T'_abcd = Q_ai Q_bj Q_ck Q_dl T_ijkl.
 Eigen::Matrix4d rotate4(const Eigen::Matrix4d& T, const Eigen::Matrix2d& Q);
 
-/// The same REV seen in a frame rotated by R: x -> R x (cell, velocities, last L), so that
-/// F -> R F. Reduced coordinates, spins and contact histories are unchanged.
-dem::RevState rotated(const dem::RevState& state, const Eigen::Matrix2d& R);
-
 /// The REV with its cohesion reduced to p_star (f_c = p_star a sigma2, REV units),
 /// re-equilibrated at sigma = -I under isotropic stress control, then made the reference again
 /// (F = I). Throws DemError if it does not settle within max_steps.

@@ -96,4 +96,13 @@ inline double grain_inertia(double radius) {
 // The deformation gradient of the cell relative to the reference state.
 Eigen::Matrix2d deformation_gradient(const RevState& state);
 
+// What a rotation of an REV does to its reference cell.
+enum class RotationReference {
+  kRotate,  // a change of observer: the reference turns too, F -> R F R^T
+  kKeep,    // a superposed rigid rotation of the deformation: F -> R F
+};
+// The same REV with every cell vector, grain velocity and the last L rotated by R (x -> R x);
+// reduced coordinates and the scalar contact history are frame-free and stay as they are.
+RevState rotated(const RevState& state, const Eigen::Matrix2d& R, RotationReference reference);
+
 }  // namespace femdem::dem
