@@ -5,10 +5,11 @@ add_test(NAME workflow/rev-study-quick
           BUILD=${CMAKE_BINARY_DIR} OUT_QUICK=${CMAKE_BINARY_DIR}/workflow-out/rev-study-quick)
 set_tests_properties(workflow/rev-study-quick PROPERTIES LABELS "workflow" TIMEOUT 600
   PASS_REGULAR_EXPRESSION "Error against run time")
-# The quick FEM x DEM biaxial case (2 x 4 Q8, 80-grain REVs, 5 %): ~70 s on 2 cores. It writes
+# The quick FEM x DEM biaxial case (2 x 4 Q8, 80-grain REVs, 5 %): ~70 s on 2 cores, always
+# rerun (make -B: a second ctest must not pass on the outputs of the first). It writes
 # workflows/paper-biaxial/out-quick/ (git-ignored), as `make -C workflows/paper-biaxial quick`.
 add_test(NAME workflow/paper-biaxial-quick
-  COMMAND ${FEMDEM_MAKE} -C ${PROJECT_SOURCE_DIR}/workflows/paper-biaxial quick
+  COMMAND ${FEMDEM_MAKE} -B -C ${PROJECT_SOURCE_DIR}/workflows/paper-biaxial quick
           BUILD=${CMAKE_BINARY_DIR} THREADS=2)
 set_tests_properties(workflow/paper-biaxial-quick PROPERTIES LABELS "workflow" TIMEOUT 1200
   RUN_SERIAL TRUE PASS_REGULAR_EXPRESSION "FEMxDEM peak q/s2")
