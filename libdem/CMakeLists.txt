@@ -1,14 +1,7 @@
 # libdem: standalone periodic 2D DEM of cohesive-frictional disks (no libfem, no libcouple).
-add_library(femdem_dem
-  src/cell_control.cpp
-  src/load_path.cpp
-  src/measures.cpp
-  src/neighbour_list.cpp
-  src/preparation.cpp
-  src/rev.cpp
-  src/rev_config.cpp
-  src/rev_io.cpp
-)
+# Every source under src/ belongs to the library (one concept per file; no list to merge).
+file(GLOB femdem_dem_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
+add_library(femdem_dem ${femdem_dem_sources})
 add_library(femdem::dem ALIAS femdem_dem)
 target_include_directories(femdem_dem PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>)
