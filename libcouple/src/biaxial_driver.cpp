@@ -39,6 +39,21 @@ double boundary_area(const fem::Mesh& mesh, const Eigen::VectorXd& u) {
   return area;
 }
 
+std::vector<double> reference_point_areas(const fem::Mesh& mesh) {
+  std::vector<double> areas;
+  Eigen::VectorXd N;
+  Eigen::MatrixXd dN;
+  for (const fem::Element& element : mesh.elements)
+    for (const fem::QuadraturePoint& qp : fem::quadrature(element.type)) {
+      fem::shape_functions(element.type, qp.xi, N, dN);
+      Eigen::Matrix2d J = Eigen::Matrix2d::Zero();  // dX/dxi
+      for (std::size_t a = 0; a < element.nodes.size(); ++a)
+        J += mesh.nodes[element.nodes[a]] * dN.row(a);
+      areas.push_back(qp.weight * J.determinant());
+    }
+  return areas;
+}
+
 BiaxialSummary run_biaxial(const BiaxialScene& scene, const std::filesystem::path& out_dir,
                            std::ostream& log) {
   using clock = std::chrono::steady_clock;
@@ -114,12 +129,20 @@ BiaxialSummary run_biaxial(const BiaxialScene& scene, const std::filesystem::pat
   std::ofstream history(out_dir / "history.csv"), gauss(out_dir / "gauss.csv");
   if (!history || !gauss) throw std::runtime_error(out_dir.string() + ": cannot write outputs");
   history << "increment,time,eps11,q_over_s2,sigma1_over_s2,sigma1,epsv,newton_iterations,cuts,"
-             "wall_s\n";
+             "wall_s,work_macro,work_rev,hill_mandel_error\n";
   gauss << "increment,eps11,element,point,x,y,sigma11,sigma22,sigma12,s1,s2,cemented_fraction\n";
   const double area0 = boundary_area(mesh, Eigen::VectorXd::Zero(2 * mesh.nodes.size()));
   const auto &tl = mesh.group("corner_tl").nodes, &tr = mesh.group("corner_tr").nodes;
   BiaxialSummary summary;
   double last_wall = 0.0;
+  // Hill-Mandel: the macro work of the increment, sum over Gauss points of the trapezoid
+  // 1/2 (P_n + P_n+1) : (F_n+1 - F_n) dA0 (= the work of the reactions and the lateral pressure
+  // for total Lagrangian elements at equilibrium), against the sum of the work done on the REV
+  // cells along their own paths (docs/couple.md). Per unit thickness, physical units.
+  const std::vector<double> point_areas = reference_point_areas(mesh);
+  std::vector<fem::Mat2> last_F(point_areas.size(), fem::Mat2::Identity()), last_P;
+  std::vector<double> last_work = solver.output("work_density");
+  double work_macro_total = 0.0, work_rev_total = 0.0;
   auto record = [&](int increment, double time, int iterations, int cuts) {
     const Eigen::VectorXd& u = solver.displacement();
     const double eps11 = -solver.mean_displacement("top").y() / scene.height;
@@ -132,10 +155,38 @@ BiaxialSummary run_biaxial(const BiaxialScene& scene, const std::filesystem::pat
     }
     const double q = (sigma1 - scene.sigma2) / scene.sigma2;
     const double epsv = 1.0 - boundary_area(mesh, u) / area0;
+    double work_macro = 0.0, work_rev = 0.0;
+    {
+      const auto& Fs = solver.deformation_gradients();
+      const auto& Ps = solver.stresses();
+      const std::vector<double> work = solver.output("work_density");
+      if (last_P.empty()) {  // the reference state: F = I, P = the REVs' Cauchy stress
+        const std::vector<double> sxx = solver.output("cauchy_xx"),
+                                  syy = solver.output("cauchy_yy"),
+                                  sxy = solver.output("cauchy_xy");
+        for (std::size_t p = 0; p < point_areas.size(); ++p)
+          last_P.push_back((fem::Mat2() << sxx[p], sxy[p], sxy[p], syy[p]).finished());
+      }
+      for (std::size_t p = 0; p < point_areas.size() && increment > 0; ++p) {
+        work_macro +=
+            point_areas[p] * (0.5 * (last_P[p] + Ps[p])).cwiseProduct(Fs[p] - last_F[p]).sum();
+        work_rev += point_areas[p] * (work[p] - last_work[p]);
+      }
+      if (increment > 0) {
+        last_F = Fs;
+        last_P = Ps;
+        last_work = work;
+      }
+    }
+    work_macro_total += work_macro;
+    work_rev_total += work_rev;
+    const double hill_mandel_error =
+        increment > 0 ? (work_macro - work_rev) / std::max(std::abs(work_rev), 1e-300) : 0.0;
     const double w = wall();
     char line[512];
-    std::snprintf(line, sizeof line, "%d,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%d,%d,%.3f\n", increment,
-                  time, eps11, q, sigma1 / scene.sigma2, sigma1, epsv, iterations, cuts, w);
+    std::snprintf(line, sizeof line, "%d,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%d,%d,%.3f,%.9g,%.9g,%.6g\n",
+                  increment, time, eps11, q, sigma1 / scene.sigma2, sigma1, epsv, iterations, cuts,
+                  w, work_macro, work_rev, hill_mandel_error);
     history << line;
     history.flush();
     const auto& Fs = solver.deformation_gradients();

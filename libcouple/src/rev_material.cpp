@@ -42,6 +42,7 @@ PointResponse drive_rev(dem::Rev& rev, const dem::RevState& start, const Eigen::
   PointResponse r;
   r.relax_steps = rev.relax(options.unbalanced_tolerance, options.kinetic_tolerance, cap);
   r.sigma = rev.contact_stress();
+  r.drive_steps = static_cast<std::uint64_t>(deform_steps);
   return r;
 }
 
@@ -223,6 +224,7 @@ RevMaterial::RevMaterial(std::vector<dem::RevState> seeds, RevLawOptions options
   if (!qqt.isApprox(Eigen::Matrix2d::Identity(), 1e-12))
     throw std::invalid_argument("RevMaterial: frame must be orthogonal");
   pool_ = std::make_unique<ThreadPool>(options_.threads);
+  exchange_ = std::make_shared<LocalExchange>();
 }
 
 RevMaterial::~RevMaterial() = default;
@@ -248,6 +250,7 @@ void RevMaterial::derive_converged_outputs() {
   converged_sigma_.assign(n, Eigen::Matrix2d::Zero());
   converged_cemented_.assign(n, 0.0);
   converged_z_.assign(n, 0.0);
+  converged_work_.assign(n, 0.0);
   pool_->parallel_for(n, [&](std::size_t q) {
     dem::Rev rev(converged_[q]);
     const dem::RevMeasures m = dem::measure(rev);
@@ -255,11 +258,9 @@ void RevMaterial::derive_converged_outputs() {
         options_.sigma2 * options_.frame.transpose() * rev.contact_stress() * options_.frame;
     converged_cemented_[q] = m.cemented_fraction;
     converged_z_[q] = m.coordination;
+    converged_work_[q] = work_density(converged_[q], options_.sigma2);
   });
-  trial_sigma_ = converged_sigma_;
-  trial_cemented_ = converged_cemented_;
-  trial_z_ = converged_z_;
-  relax_steps_.assign(n, 0);
+  trial_results_.clear();
 }
 
 void RevMaterial::initialize(std::size_t n) {
@@ -270,6 +271,71 @@ void RevMaterial::initialize(std::size_t n) {
   derive_converged_outputs();
 }
 
+PointResult evaluate_rev_point(const dem::RevState& converged, const fem::Mat2& F, bool tangent,
+                               const RevLawOptions& options, dem::RevState* trial_out) {
+  PointResult result;
+  const Eigen::Matrix2d& Q = options.frame;
+  const double s2 = options.sigma2;
+  if (!F.allFinite() || !(F.determinant() > 0.0)) {
+    result.failure = "det F <= 0 or non-finite F";
+    return result;
+  }
+  if ((Q * F * Q.transpose() - dem::deformation_gradient(converged)).cwiseAbs().maxCoeff() >
+      options.max_increment) {
+    result.failure = "trial F too far from the converged F (more than law max_increment)";
+    return result;
+  }
+  try {
+    dem::Rev rev(converged);
+    const PointResponse r = drive_rev(rev, converged, Q * F * Q.transpose(), options);
+    result.sigma = s2 * Q.transpose() * r.sigma * Q;
+    result.P = first_piola(result.sigma, F);
+    result.relax_steps = r.relax_steps;
+    result.dem_steps = r.relax_steps + r.drive_steps;
+    const dem::RevMeasures m = dem::measure(rev);
+    result.cemented_fraction = m.cemented_fraction;
+    result.coordination = m.coordination;
+    result.work_density = work_density(rev.state(), s2);
+    if (trial_out) *trial_out = rev.state();
+    if (!result.P.allFinite()) {
+      result.failure = "non-finite stress";
+      return result;
+    }
+    if (!tangent) return result;
+    if (options.tangent == TangentKind::elastic) {
+      const Eigen::Matrix4d c = s2 * rotate4(contact_spatial_tangent(rev), Q.transpose());
+      result.A = spatial_to_material_tangent(c, result.sigma, F);
+    } else {
+      const double h = options.perturbation;
+      dem::Rev probe(converged);
+      for (int k = 0; k < 2; ++k)
+        for (int L = 0; L < 2; ++L) {
+          Eigen::Matrix2d Fp = F;
+          Fp(k, L) += h;
+          const PointResponse rp = drive_rev(probe, converged, Q * Fp * Q.transpose(), options);
+          result.dem_steps += rp.relax_steps + rp.drive_steps;
+          const Eigen::Matrix2d Pp = first_piola(s2 * Q.transpose() * rp.sigma * Q, Fp);
+          const Eigen::Matrix2d dP = (Pp - result.P) / h;
+          for (int i = 0; i < 2; ++i)
+            for (int J = 0; J < 2; ++J) result.A(2 * i + J, 2 * k + L) = dP(i, J);
+        }
+    }
+    if (!result.A.allFinite()) result.failure = "non-finite tangent";
+  } catch (const std::exception& e) {
+    result.failure = e.what();
+  }
+  return result;
+}
+
+double work_density(const dem::RevState& state, double sigma2) {
+  return sigma2 * state.energy.work_on_cell / std::abs(state.h_reference.determinant());
+}
+
+void RevMaterial::set_exchange(std::shared_ptr<PointExchange> exchange) {
+  if (!exchange) throw std::invalid_argument("RevMaterial: null exchange");
+  exchange_ = std::move(exchange);
+}
+
 void RevMaterial::evaluate(std::span<const fem::Mat2> F_trial, std::span<fem::Mat2> P,
                            std::span<fem::Mat4> A, fem::TangentRequest tangent) {
   const std::size_t n = converged_.size();
@@ -278,66 +344,24 @@ void RevMaterial::evaluate(std::span<const fem::Mat2> F_trial, std::span<fem::Ma
                      " points, initialized with " + std::to_string(n));
   const bool want_tangent = tangent == fem::TangentRequest::consistent;
   if (want_tangent && A.size() != n) throw fem::Error("RevMaterial: tangent span of wrong size");
-  const Eigen::Matrix2d& Q = options_.frame;
-  const double s2 = options_.sigma2;
-  std::vector<std::string> failures(n);
-  pool_->parallel_for(n, [&](std::size_t q) {
-    const Eigen::Matrix2d& F = F_trial[q];
-    if (!F.allFinite() || !(F.determinant() > 0.0)) {
-      failures[q] = "det F <= 0 or non-finite F";
-      return;
-    }
-    if ((Q * F * Q.transpose() - dem::deformation_gradient(converged_[q])).cwiseAbs().maxCoeff() >
-        options_.max_increment) {
-      failures[q] = "trial F too far from the converged F (more than law max_increment)";
-      return;
-    }
-    try {
-      dem::Rev rev(converged_[q]);
-      const Eigen::Matrix2d F_rev = Q * F * Q.transpose();
-      const PointResponse r = drive_rev(rev, converged_[q], F_rev, options_);
-      const Eigen::Matrix2d sigma = s2 * Q.transpose() * r.sigma * Q;
-      P[q] = first_piola(sigma, F);
-      trial_sigma_[q] = sigma;
-      relax_steps_[q] = r.relax_steps;
-      const dem::RevMeasures m = dem::measure(rev);
-      trial_cemented_[q] = m.cemented_fraction;
-      trial_z_[q] = m.coordination;
-      trial_[q] = rev.state();
-      if (!P[q].allFinite()) {
-        failures[q] = "non-finite stress";
-        return;
-      }
-      if (!want_tangent) return;
-      if (options_.tangent == TangentKind::elastic) {
-        const Eigen::Matrix4d c = s2 * rotate4(contact_spatial_tangent(rev), Q.transpose());
-        A[q] = spatial_to_material_tangent(c, sigma, F);
-      } else {
-        const double h = options_.perturbation;
-        dem::Rev probe(converged_[q]);
-        for (int k = 0; k < 2; ++k)
-          for (int L = 0; L < 2; ++L) {
-            Eigen::Matrix2d Fp = F;
-            Fp(k, L) += h;
-            const PointResponse rp =
-                drive_rev(probe, converged_[q], Q * Fp * Q.transpose(), options_);
-            const Eigen::Matrix2d Pp = first_piola(s2 * Q.transpose() * rp.sigma * Q, Fp);
-            const Eigen::Matrix2d dP = (Pp - P[q]) / h;
-            for (int i = 0; i < 2; ++i)
-              for (int J = 0; J < 2; ++J) A[q](2 * i + J, 2 * k + L) = dP(i, J);
-          }
-      }
-      if (!A[q].allFinite()) failures[q] = "non-finite tangent";
-    } catch (const std::exception& e) {
-      failures[q] = e.what();
-    }
+  // 1. The points owned here, on the thread pool; 2. the others through the exchange.
+  const std::vector<std::size_t> mine = exchange_->owned(n);
+  trial_results_.assign(n, PointResult{});
+  pool_->parallel_for(mine.size(), [&](std::size_t k) {
+    const std::size_t q = mine[k];
+    trial_results_[q] =
+        evaluate_rev_point(converged_[q], F_trial[q], want_tangent, options_, &trial_[q]);
   });
+  exchange_->share(F_trial, want_tangent, trial_results_);
   ++evaluations_;
   last_relax_steps_ = 0;
   std::size_t capped = 0;
   for (std::size_t q = 0; q < n; ++q) {
-    last_relax_steps_ += relax_steps_[q];
-    capped += relax_steps_[q] >= options_.max_relax_steps ? 1 : 0;
+    const PointResult& r = trial_results_[q];
+    P[q] = r.P;
+    if (want_tangent) A[q] = r.A;
+    last_relax_steps_ += r.relax_steps;
+    capped += r.relax_steps >= options_.max_relax_steps ? 1 : 0;
   }
   if (std::getenv("FEMDEM_COUPLE_VERBOSE") && want_tangent && n > 0)
     std::fprintf(stderr, "    [rev] A(point 0) diagonal / sigma2: %g %g %g %g\n",
@@ -350,21 +374,29 @@ void RevMaterial::evaluate(std::span<const fem::Mat2> F_trial, std::span<fem::Ma
                  evaluations_, n, int(want_tangent), (unsigned long long)last_relax_steps_,
                  double(last_relax_steps_) / double(std::max<std::size_t>(n, 1)), capped);
   for (std::size_t q = 0; q < n; ++q)
-    if (!failures[q].empty())
-      throw fem::EvaluationFailure("REV at Gauss point " + std::to_string(q) + ": " + failures[q]);
+    if (!trial_results_[q].failure.empty())
+      throw fem::EvaluationFailure("REV at Gauss point " + std::to_string(q) + ": " +
+                                   trial_results_[q].failure);
 }
 
 void RevMaterial::commit() {
-  converged_ = trial_;
-  converged_sigma_ = trial_sigma_;
-  converged_cemented_ = trial_cemented_;
-  converged_z_ = trial_z_;
+  // Only owned points have a trial state here; the others live where they were evaluated.
+  for (std::size_t q : exchange_->owned(converged_.size())) converged_[q] = trial_[q];
+  for (std::size_t q = 0; q < trial_results_.size(); ++q) {
+    converged_sigma_[q] = trial_results_[q].sigma;
+    converged_cemented_[q] = trial_results_[q].cemented_fraction;
+    converged_z_[q] = trial_results_[q].coordination;
+    converged_work_[q] = trial_results_[q].work_density;
+  }
+  exchange_->committed();
 }
 
 std::vector<double> RevMaterial::save_state() const {
+  std::vector<dem::RevState> all = converged_;
+  exchange_->gather_states(all);
   std::vector<double> out;
-  out.push_back(static_cast<double>(converged_.size()));
-  for (const auto& s : converged_) append_state(s, out);
+  out.push_back(static_cast<double>(all.size()));
+  for (const auto& s : all) append_state(s, out);
   return out;
 }
 
@@ -383,15 +415,23 @@ void RevMaterial::load_state(std::span<const double> data) {
 }
 
 std::vector<std::string> RevMaterial::output_names() const {
-  return {"cemented_fraction", "coordination"};
+  return {"cemented_fraction", "coordination", "work_density",
+          "cauchy_xx",         "cauchy_yy",    "cauchy_xy"};
 }
 
 void RevMaterial::output(std::string_view field, std::span<double> values) const {
+  if (field == "cauchy_xx" || field == "cauchy_yy" || field == "cauchy_xy") {
+    const int i = field == "cauchy_yy" ? 1 : 0, j = field == "cauchy_xx" ? 0 : 1;
+    for (std::size_t q = 0; q < converged_sigma_.size(); ++q) values[q] = converged_sigma_[q](i, j);
+    return;
+  }
   const std::vector<double>* src = nullptr;
   if (field == "cemented_fraction")
     src = &converged_cemented_;
   else if (field == "coordination")
     src = &converged_z_;
+  else if (field == "work_density")
+    src = &converged_work_;
   else
     throw fem::Error("RevMaterial: no output field '" + std::string(field) + "'");
   std::copy(src->begin(), src->end(), values.begin());

@@ -272,3 +272,58 @@ TEST_CASE(
   const Eigen::Matrix2d P = P_history.back()[0];
   CHECK(-P(1, 1) > 1.05 * o.sigma2);
 }
+
+// Hill-Mandel at one Gauss point: the macro work sum 1/2 (P_n + P_n+1) : (F_n+1 - F_n) (per unit
+// reference area) against the work done on the REV cell along its own path. They differ by the
+// stress the REV carries during its drive beyond its relaxed end states (rate effect), which
+// vanishes with the inertial number; the trapezoid error vanishes with the increment size.
+TEST_CASE("Hill-Mandel: macro work = REV cell work, to a rate effect that vanishes with I",
+          "[couple]") {
+  auto error_for = [](double inertial_number, int increments) {
+    RevLawOptions o = fast_options();
+    o.inertial_number = inertial_number;
+    o.unbalanced_tolerance = 1e-3;
+    o.kinetic_tolerance = 1e-6;
+    o.max_relax_steps = 20000;
+    RevMaterial material({small_rev()}, o);
+    material.initialize(1);
+    std::vector<double> sigma(1), work(1);
+    fem::Mat2 P_last;
+    material.output("cauchy_xx", sigma);
+    P_last(0, 0) = sigma[0];
+    material.output("cauchy_yy", sigma);
+    P_last(1, 1) = sigma[0];
+    material.output("cauchy_xy", sigma);
+    P_last(0, 1) = P_last(1, 0) = sigma[0];
+    material.output("work_density", work);
+    const double work0 = work[0];
+    fem::Mat2 F_last = fem::Mat2::Identity();
+    double macro = 0.0;
+    for (int k = 1; k <= increments; ++k) {
+      fem::Mat2 F = fem::Mat2::Identity();
+      F(1, 1) -= 4e-3 * k / increments;  // compression along y ...
+      F(0, 0) += 1e-3 * k / increments;  // ... with some lateral extension
+      std::vector<fem::Mat2> Fs{F}, Ps(1);
+      std::vector<fem::Mat4> As;
+      material.evaluate(Fs, Ps, As, fem::TangentRequest::none);
+      material.commit();
+      macro += (0.5 * (P_last + Ps[0])).cwiseProduct(F - F_last).sum();
+      P_last = Ps[0];
+      F_last = F;
+    }
+    material.output("work_density", work);
+    const double micro = work[0] - work0;
+    REQUIRE(micro > 0.0);
+    return std::abs(macro - micro) / micro;
+  };
+  const double coarse_fast = error_for(1e-2, 4), coarse_slow = error_for(1e-3, 4),
+               fine_slow = error_for(1e-3, 16), fine_slower = error_for(2.5e-4, 16);
+  INFO("I 1e-2, 4 increments: " << coarse_fast << "; I 1e-3: " << coarse_slow
+                                << "; I 1e-3, 16 increments: " << fine_slow);
+  CHECK(coarse_slow < coarse_fast);
+  CHECK(fine_slower < fine_slow);
+  CHECK(fine_slower < 0.01);
+  WARN("Hill-Mandel relative gap: I 1e-2 x4 " << coarse_fast << ", I 1e-3 x4 " << coarse_slow
+                                              << ", I 1e-3 x16 " << fine_slow << ", I 2.5e-4 x16 "
+                                              << fine_slower);
+}

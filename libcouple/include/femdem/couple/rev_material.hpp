@@ -18,6 +18,7 @@
 #include <string>
 #include <vector>
 
+#include "femdem/couple/point_exchange.hpp"
 #include "femdem/dem/rev.hpp"
 #include "femdem/dem/rev_state.hpp"
 #include "femdem/fem/material.hpp"
@@ -52,9 +53,19 @@ struct RevLawOptions {
 /// The REV response at one point, in REV frame and REV units.
 struct PointResponse {
   Eigen::Matrix2d sigma = Eigen::Matrix2d::Zero();  ///< Love-Weber contact stress
-  std::uint64_t relax_steps = 0;
+  std::uint64_t relax_steps = 0, drive_steps = 0;
   double cemented_fraction = 0.0, coordination = 0.0;
 };
+
+/// The whole Gauss-point law for one point: the REV from its converged state driven to F_trial
+/// (FEM frame), relaxed, measured; with the tangent if asked. Never throws: a point that cannot
+/// respond has result.failure set. trial_out (if given) receives the trial REV state.
+PointResult evaluate_rev_point(const dem::RevState& converged, const fem::Mat2& F_trial,
+                               bool tangent, const RevLawOptions& options,
+                               dem::RevState* trial_out);
+
+/// Work done on the cell since the reference state per unit reference area, physical units.
+double work_density(const dem::RevState& state, double sigma2);
 
 /// Restore `start` into `rev`, drive it to F_target at `rate`, relax. Returns the response.
 PointResponse drive_rev(dem::Rev& rev, const dem::RevState& start, const Eigen::Matrix2d& F_target,
@@ -107,6 +118,10 @@ class RevMaterial final : public fem::MaterialModel {
 
   const RevLawOptions& options() const { return options_; }
   void set_threads(int threads);
+  /// Where the points are evaluated (default: all here). Set before the first evaluate().
+  void set_exchange(std::shared_ptr<PointExchange> exchange);
+  /// Results of the last evaluate() (all points).
+  const std::vector<PointResult>& trial_results() const { return trial_results_; }
   const dem::RevState& converged_state(std::size_t q) const { return converged_[q]; }
   const dem::RevState& trial_state(std::size_t q) const { return trial_[q]; }
   /// Physical Cauchy stress of the converged state of point q (FEM frame).
@@ -123,9 +138,10 @@ class RevMaterial final : public fem::MaterialModel {
   RevLawOptions options_;
   std::unique_ptr<ThreadPool> pool_;
   std::vector<dem::RevState> converged_, trial_;
-  std::vector<Eigen::Matrix2d> converged_sigma_, trial_sigma_;
-  std::vector<double> converged_cemented_, trial_cemented_, converged_z_, trial_z_;
-  std::vector<std::uint64_t> relax_steps_;
+  std::shared_ptr<PointExchange> exchange_;
+  std::vector<PointResult> trial_results_;
+  std::vector<Eigen::Matrix2d> converged_sigma_;
+  std::vector<double> converged_cemented_, converged_z_, converged_work_;
   std::uint64_t last_relax_steps_ = 0;
   std::size_t evaluations_ = 0;
 };
