@@ -55,7 +55,7 @@ std::vector<double> reference_point_areas(const fem::Mesh& mesh) {
 }
 
 BiaxialSummary run_biaxial(const BiaxialScene& scene, const std::filesystem::path& out_dir,
-                           std::ostream& log) {
+                           std::ostream& log, const FileExchangeOptions* files) {
   using clock = std::chrono::steady_clock;
   const auto start = clock::now();
   auto wall = [&] { return std::chrono::duration<double>(clock::now() - start).count(); };
@@ -96,11 +96,15 @@ BiaxialSummary run_biaxial(const BiaxialScene& scene, const std::filesystem::pat
   law.frame << 0.0, 1.0, 1.0, 0.0;
   law.threads = scene.threads;
   auto domain = std::make_shared<RevMaterial>(std::vector<dem::RevState>{rev}, law);
+  // File-based co-simulation: the REVs are evaluated by femdem-rev processes (docs/cosim.md).
+  if (files) domain->set_exchange(std::make_shared<FileExchange>(*files, "domain", rev, law));
   std::vector<fem::MaterialAssignment> materials{{"domain", domain}};
   if (!scene.weak_cells.empty()) {
     const dem::RevState weak = weakened(rev, scene.weak_p_star);
-    materials.push_back(
-        {"weak", std::make_shared<RevMaterial>(std::vector<dem::RevState>{weak}, law)});
+    auto weak_material = std::make_shared<RevMaterial>(std::vector<dem::RevState>{weak}, law);
+    if (files)
+      weak_material->set_exchange(std::make_shared<FileExchange>(*files, "weak", weak, law));
+    materials.push_back({"weak", weak_material});
     log << "imperfection: " << scene.weak_cells.size()
         << " element(s) with p* = " << scene.weak_p_star << "\n";
   }

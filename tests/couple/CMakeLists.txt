@@ -15,3 +15,19 @@ set_tests_properties(couple.femdem_bad_scene_message PROPERTIES
 add_test(NAME couple.femdem_tiny_run COMMAND femdem run --scene ${data}/tiny.yaml --out couple-tiny)
 set_tests_properties(couple.femdem_tiny_run PROPERTIES TIMEOUT 300
   PASS_REGULAR_EXPRESSION "increments=[1-9]")
+
+# File-based co-simulation (docs/cosim.md): the workflow's own check target runs the tiny scene
+# through request/response files with 3 femdem-rev parts launched by make -j2, then in-process,
+# and compares history.csv (all but wall_s) and gauss.csv byte for byte.
+add_test(NAME couple.cosim_files_equal_in_process
+  COMMAND make -s -C ${PROJECT_SOURCE_DIR}/workflows/cosim clean check BUILD=${PROJECT_BINARY_DIR}
+          SCENE=${data}/tiny.yaml OUT=${CMAKE_CURRENT_BINARY_DIR}/cosim-tiny PARTS=3 JOBS=2)
+set_tests_properties(couple.cosim_files_equal_in_process PROPERTIES TIMEOUT 600
+  PASS_REGULAR_EXPRESSION "agree exactly")
+# A part index that does not match the request's split is refused, naming the file.
+# (The last committed request is the one file left in the exchange folder.)
+add_test(NAME couple.cosim_part_mismatch
+  COMMAND sh -c "$<TARGET_FILE:femdem-rev> --request ${CMAKE_CURRENT_BINARY_DIR}/cosim-tiny/exchange/domain/request-*.h5 --part 0/5")
+set_tests_properties(couple.cosim_part_mismatch PROPERTIES
+  DEPENDS couple.cosim_files_equal_in_process
+  PASS_REGULAR_EXPRESSION "request-[0-9]+.h5: the request is split in 3 parts, not 5")

@@ -3,6 +3,7 @@
 #include <cstdio>
 #include <cstring>
 #include <iostream>
+#include <optional>
 
 #include "cli.hpp"
 #include "femdem/couple/biaxial.hpp"
@@ -37,6 +38,14 @@ int main(int argc, char** argv) {
   args.option("--out", "dir", "output folder", "run");
   args.option("--threads", "N",
               "threads for the Gauss-point loop (overrides the scene; 0: all cores)");
+  args.option("--exchange", "dir",
+              "file-based co-simulation: evaluate the Gauss points through request/response files "
+              "in this folder, by femdem-rev (docs/cosim.md)");
+  args.option("--parts", "K", "co-simulation: femdem-rev parts per evaluation", "1");
+  args.option("--launch", "command",
+              "co-simulation: shell command run after each request ({request}, {parts}, "
+              "{exchange}, {material} substituted); without it, wait for the responses");
+  args.option("--wait-s", "seconds", "co-simulation: how long to wait for the responses", "86400");
   args.parse(argc - 1, argv + 1);
   try {
     femdem::couple::BiaxialScene scene =
@@ -46,7 +55,20 @@ int main(int argc, char** argv) {
       if (t < 0 || t > 1024) args.usage_error("--threads must be in 0..1024");
       scene.threads = static_cast<int>(t);
     }
-    const auto summary = femdem::couple::run_biaxial(scene, args.get("--out"), std::cout);
+    std::optional<femdem::couple::FileExchangeOptions> files;
+    if (args.has("--exchange")) {
+      files.emplace();
+      files->directory = args.get("--exchange");
+      const long long parts = args.integer("--parts");
+      if (parts < 1 || parts > 100000) args.usage_error("--parts must be in 1..100000");
+      files->parts = static_cast<int>(parts);
+      if (args.has("--launch")) files->launch = args.get("--launch");
+      files->wait_seconds = args.number("--wait-s");
+    } else if (args.has("--launch")) {
+      args.usage_error("--launch needs --exchange");
+    }
+    const auto summary =
+        femdem::couple::run_biaxial(scene, args.get("--out"), std::cout, files ? &*files : nullptr);
     std::printf(
         "increments=%d\npeak_q_over_s2=%.6g\neps11_at_peak=%.6g\nnewton_iterations=%d\nwall_s=%."
         "2f\n",

@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "femdem/couple/file_exchange.hpp"
 #include "femdem/couple/rev_material.hpp"
 #include "femdem/dem/rev_config.hpp"
 #include "femdem/fem/solver.hpp"
@@ -51,8 +52,10 @@ struct BiaxialSummary {
 
 /// Runs the scene, writing out_dir/history.csv, out_dir/gauss.csv and out_dir/rev.h5 (the REV
 /// used at every point, for the stand-alone comparison). One progress line per increment to log.
+/// With `files`, the Gauss points are evaluated by REV tools through exchange files
+/// (file_exchange.hpp); the numbers are the same as in-process.
 BiaxialSummary run_biaxial(const BiaxialScene& scene, const std::filesystem::path& out_dir,
-                           std::ostream& log);
+                           std::ostream& log, const FileExchangeOptions* files = nullptr);
 
 /// Current area enclosed by the boundary groups bottom, right, top, left (exact for the
 /// quadratic edges), for epsv = 1 - A/A0.

@@ -1,0 +1,72 @@
+#pragma once
+// File-based co-simulation (docs/cosim.md): the FEM process evaluates no Gauss point itself. For
+// every evaluation of a RevMaterial it writes a request file (the trial F of every point, the
+// converged base, the law), runs a launch command (make -j, a shell loop, a scheduler that
+// waits) or waits for someone else to, and gathers the response files written by the REV tool
+// `femdem-rev --request FILE --part i/k`, one per part. REV states travel in the response files:
+// the converged state of a point is its trial state in the response to the last committed
+// request (the base), so a REV tool needs nothing but the files.
+#include <cstdint>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "femdem/couple/point_exchange.hpp"
+#include "femdem/couple/rev_material.hpp"
+
+namespace femdem::couple {
+
+inline constexpr int kExchangeFormatVersion = 1;
+
+struct FileExchangeOptions {
+  std::filesystem::path directory;  ///< exchange folder (one subfolder per material)
+  int parts = 1;                    ///< REV tool invocations per evaluation
+  /// Shell command run after each request is written; {request} (the request file), {parts},
+  /// {exchange} (the folder) and {material} are substituted. Empty: only wait for the parts.
+  std::string launch;
+  double wait_seconds = 86400.0;  ///< how long to wait for the responses after the launch
+};
+
+class FileExchange final : public PointExchange {
+ public:
+  /// `material`: a folder name (e.g. the physical group). `initial_state`: the REV of every point
+  /// before the first commit (written once to MATERIAL/initial.h5). Clears MATERIAL/ first.
+  FileExchange(FileExchangeOptions options, std::string material,
+               const dem::RevState& initial_state, const RevLawOptions& law);
+  std::vector<std::size_t> owned(std::size_t) const override { return {}; }
+  void share(std::span<const fem::Mat2> F_trial, bool tangent,
+             std::span<PointResult> results) override;
+  void committed() override;
+  void gather_states(std::vector<dem::RevState>& converged) override;
+  /// Requests written so far.
+  long long requests() const { return next_request_; }
+
+ private:
+  std::filesystem::path folder() const { return options_.directory / material_; }
+  FileExchangeOptions options_;
+  std::string material_;
+  RevLawOptions law_;
+  long long next_request_ = 0, last_request_ = -1, base_ = -1;
+  std::vector<double> last_cost_;  ///< DEM steps per point of the last evaluation (balancing)
+};
+
+/// Split n points into `parts` contiguous ranges of about equal total cost (all costs equal
+/// when `cost` is empty). Deterministic; returns parts + 1 offsets.
+std::vector<std::size_t> balanced_ranges(std::size_t n, int parts, const std::vector<double>& cost);
+
+/// The REV tool's work: evaluate part `part` (0-based) of `parts` of a request file, write its
+/// response file (atomically) next to it.
+struct PartReport {
+  std::filesystem::path response;
+  std::size_t first = 0, count = 0;
+  std::uint64_t dem_steps = 0;
+  int failures = 0;
+};
+PartReport evaluate_request_part(const std::filesystem::path& request, int part, int parts,
+                                 int threads);
+
+/// Name of the response file of part `part` of `parts` to request number `request`.
+std::string response_name(long long request, int part, int parts);
+std::string request_name(long long request);
+
+}  // namespace femdem::couple

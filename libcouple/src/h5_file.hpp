@@ -1,0 +1,65 @@
+#pragma once
+// Small private HDF5 helpers of libcouple's exchange files: RAII handles, 1D/2D double and
+// uint64 datasets, scalar attributes, and the atomic write (temporary name, fsync, rename).
+#include <hdf5.h>
+
+#include <cstdint>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+namespace femdem::couple::h5 {
+
+class Handle {
+ public:
+  Handle(hid_t id, herr_t (*close)(hid_t)) : id_(id), close_(close) {}
+  ~Handle() {
+    if (id_ >= 0) close_(id_);
+  }
+  Handle(const Handle&) = delete;
+  Handle& operator=(const Handle&) = delete;
+  hid_t get() const { return id_; }
+  bool valid() const { return id_ >= 0; }
+
+ private:
+  hid_t id_;
+  herr_t (*close_)(hid_t);
+};
+
+/// A file opened for reading; throws std::runtime_error naming the path when it cannot be read.
+/// `format` and `version` are checked against the file's attributes of the same names.
+class Reader {
+ public:
+  Reader(const std::filesystem::path& path, const std::string& format, int version);
+  double attribute(const char* name) const;
+  std::string string_attribute(const char* name) const;
+  /// Dataset as a flat array; `columns` (if > 0) must match its second dimension.
+  std::vector<double> doubles(const char* name, std::size_t rows, std::size_t columns) const;
+  std::vector<std::uint64_t> uint64s(const char* name, std::size_t count) const;
+  const std::filesystem::path& path() const { return path_; }
+
+ private:
+  std::filesystem::path path_;
+  Handle file_;
+};
+
+/// A file written under a temporary name and renamed by commit() (atomic for readers: an
+/// exchange file that exists is complete).
+class Writer {
+ public:
+  Writer(const std::filesystem::path& path, const std::string& format, int version);
+  ~Writer();
+  void attribute(const char* name, double value);
+  void string_attribute(const char* name, const std::string& value);
+  void doubles(const char* name, const std::vector<double>& data, std::size_t rows,
+               std::size_t columns);
+  void uint64s(const char* name, const std::vector<std::uint64_t>& data);
+  void commit();
+
+ private:
+  std::filesystem::path path_, temporary_;
+  hid_t file_ = -1;
+  bool committed_ = false;
+};
+
+}  // namespace femdem::couple::h5

@@ -1,0 +1,43 @@
+// femdem-rev: the REV tool of the file-based co-simulation (docs/cosim.md). Evaluates one part
+// of a request file written by `femdem run --exchange` and writes its response file next to it.
+// Runs anywhere the files are visible: by make -j, a shell loop or a scheduler's job array.
+#include <chrono>
+#include <cstdio>
+#include <iostream>
+
+#include "cli.hpp"
+#include "femdem/couple/file_exchange.hpp"
+
+int main(int argc, char** argv) {
+  femdem::cli::Arguments args(
+      "femdem-rev",
+      "Evaluates the Gauss-point REVs of part I of K of a co-simulation request file\n"
+      "(EXCHANGE/MATERIAL/request-N.h5) and writes EXCHANGE/MATERIAL/response-N-part-I-of-K.h5\n"
+      "(atomically). The converged REV states come from the files of the request's base.");
+  args.option("--request", "file.h5", "request file written by femdem run --exchange");
+  args.option("--part", "I/K", "which part (0-based I) of K; K must match the request", "0/1");
+  args.option("--threads", "N", "threads for this part's points (0: all cores)", "1");
+  args.parse(argc, argv);
+  int part = 0, parts = 1;
+  char tail = 0;
+  if (std::sscanf(args.get("--part").c_str(), "%d/%d%c", &part, &parts, &tail) != 2 || parts < 1 ||
+      part < 0 || part >= parts)
+    args.usage_error("--part expects I/K with 0 <= I < K, got '" + args.get("--part") + "'");
+  const long long threads = args.integer("--threads");
+  if (threads < 0 || threads > 1024) args.usage_error("--threads must be in 0..1024");
+  try {
+    const auto start = std::chrono::steady_clock::now();
+    const femdem::couple::PartReport report = femdem::couple::evaluate_request_part(
+        args.required("--request"), part, parts, static_cast<int>(threads));
+    const double wall =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    std::printf("part %d/%d: points %zu..%zu, %llu DEM steps, %d failed, %.2f s -> %s\n", part,
+                parts, report.first, report.first + report.count - (report.count ? 1 : 0),
+                (unsigned long long)report.dem_steps, report.failures, wall,
+                report.response.string().c_str());
+  } catch (const std::exception& e) {
+    std::cerr << "femdem-rev: " << e.what() << "\n";
+    return 1;
+  }
+  return 0;
+}

@@ -1,0 +1,36 @@
+# File-based FEMxDEM co-simulation (docs/cosim.md): `femdem run --exchange` writes one request
+# file per REV evaluation and runs the launch command below, which is make itself: parts.mk has
+# one target per part (a femdem-rev run), so `make -j` evaluates the parts side by side. On a
+# cluster, replace LAUNCH by a scheduler call that waits (e.g. sbatch --wait --array=0-K-1 ...).
+#
+#   make quick            the quick paper scene (2 x 4 Q8, 80-grain REVs), PARTS parts
+#   make check            quick, then the same scene in-process, and compare the numbers
+BUILD ?= ../../build
+BIN := $(abspath $(BUILD))/bin
+SCENE ?= ../paper-biaxial/quick.yaml
+PARTS ?= 4
+JOBS ?= 2
+OUT ?= out-quick
+LAUNCH ?= $(MAKE) -s --no-print-directory -f $(CURDIR)/parts.mk BIN=$(BIN) REQUEST={request} PARTS={parts} -j$(JOBS)
+
+.PHONY: quick check clean
+quick: $(OUT)/history.csv
+
+$(OUT)/history.csv: $(SCENE) $(BIN)/femdem $(BIN)/femdem-rev parts.mk
+	$(BIN)/femdem run --scene $(SCENE) --out $(OUT) --exchange $(OUT)/exchange --parts $(PARTS) \
+	  --threads 1 --launch '$(LAUNCH)' > $(OUT).log
+	@tail -5 $(OUT).log
+
+$(OUT)/in-process/history.csv: $(SCENE) $(BIN)/femdem
+	$(BIN)/femdem run --scene $(SCENE) --out $(OUT)/in-process > $(OUT)/in-process.log
+
+# Identical numbers (all columns but the wall-clock time).
+check: $(OUT)/history.csv $(OUT)/in-process/history.csv
+	cut -d, -f10 --complement $(OUT)/history.csv > $(OUT)/files.csv
+	cut -d, -f10 --complement $(OUT)/in-process/history.csv > $(OUT)/memory.csv
+	cmp $(OUT)/files.csv $(OUT)/memory.csv
+	cmp $(OUT)/gauss.csv $(OUT)/in-process/gauss.csv
+	@echo "file-based and in-process runs agree exactly"
+
+clean:
+	rm -rf $(OUT) $(OUT).log
