@@ -8,3 +8,15 @@ target_include_directories(femdem_couple PUBLIC
 target_link_libraries(femdem_couple PUBLIC femdem::dem femdem::fem Threads::Threads
                                     PRIVATE yaml-cpp femdem_hdf5)
 target_compile_options(femdem_couple PRIVATE -fno-math-errno)
+
+# MPI across machines (docs/cosim.md): a separate target, so that libcouple itself never needs
+# MPI. Built when CMake finds MPI (OpenMPI from Debian: scripts/install-deps.sh).
+find_package(MPI COMPONENTS CXX)
+if(MPI_CXX_FOUND)
+  add_library(femdem_couple_mpi mpi/mpi_exchange.cpp)
+  add_library(femdem::couple_mpi ALIAS femdem_couple_mpi)
+  target_link_libraries(femdem_couple_mpi PUBLIC femdem_couple MPI::MPI_CXX)
+  target_compile_definitions(femdem_couple_mpi PUBLIC FEMDEM_WITH_MPI=1)
+else()
+  message(STATUS "MPI not found: femdem run will not support mpirun")
+endif()

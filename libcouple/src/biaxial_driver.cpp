@@ -55,11 +55,21 @@ std::vector<double> reference_point_areas(const fem::Mesh& mesh) {
 }
 
 BiaxialSummary run_biaxial(const BiaxialScene& scene, const std::filesystem::path& out_dir,
-                           std::ostream& log, const FileExchangeOptions* files) {
+                           std::ostream& log_out, const Placement& placement) {
   using clock = std::chrono::steady_clock;
   const auto start = clock::now();
   auto wall = [&] { return std::chrono::duration<double>(clock::now() - start).count(); };
-  std::filesystem::create_directories(out_dir);
+  // Ranks that only compute write nothing (rank 0 writes every file and the log).
+  std::ostream null_log(nullptr);
+  std::ostream& log = placement.write_outputs ? log_out : null_log;
+  if (placement.write_outputs) std::filesystem::create_directories(out_dir);
+  const FileExchangeOptions* files = placement.files;
+  auto exchange_for = [&](const std::string& material, const dem::RevState& initial,
+                          const RevLawOptions& law) -> std::shared_ptr<PointExchange> {
+    if (files) return std::make_shared<FileExchange>(*files, material, initial, law);
+    if (placement.make_exchange) return placement.make_exchange(material);
+    return std::make_shared<LocalExchange>();
+  };
 
   // 1. The REV.
   dem::RevState rev;
@@ -80,7 +90,7 @@ BiaxialSummary run_biaxial(const BiaxialScene& scene, const std::filesystem::pat
         (unsigned long long)report.bonds_at_reference);
     log << line;
   }
-  dem::save_rev((out_dir / "rev.h5").string(), rev, config_yaml);
+  if (placement.write_outputs) dem::save_rev((out_dir / "rev.h5").string(), rev, config_yaml);
 
   // 2. Mesh and materials. REV axis 1 (the stand-alone biaxial test's axis) is the FEM's y.
   fem::RectangleSpec spec;
@@ -97,13 +107,12 @@ BiaxialSummary run_biaxial(const BiaxialScene& scene, const std::filesystem::pat
   law.threads = scene.threads;
   auto domain = std::make_shared<RevMaterial>(std::vector<dem::RevState>{rev}, law);
   // File-based co-simulation: the REVs are evaluated by femdem-rev processes (docs/cosim.md).
-  if (files) domain->set_exchange(std::make_shared<FileExchange>(*files, "domain", rev, law));
+  domain->set_exchange(exchange_for("domain", rev, law));
   std::vector<fem::MaterialAssignment> materials{{"domain", domain}};
   if (!scene.weak_cells.empty()) {
     const dem::RevState weak = weakened(rev, scene.weak_p_star);
     auto weak_material = std::make_shared<RevMaterial>(std::vector<dem::RevState>{weak}, law);
-    if (files)
-      weak_material->set_exchange(std::make_shared<FileExchange>(*files, "weak", weak, law));
+    weak_material->set_exchange(exchange_for("weak", weak, law));
     materials.push_back({"weak", weak_material});
     log << "imperfection: " << scene.weak_cells.size()
         << " element(s) with p* = " << scene.weak_p_star << "\n";
@@ -130,8 +139,12 @@ BiaxialSummary run_biaxial(const BiaxialScene& scene, const std::filesystem::pat
   stage.pressures = {{"left", scene.sigma2, scene.sigma2}, {"right", scene.sigma2, scene.sigma2}};
 
   // 4. Outputs.
-  std::ofstream history(out_dir / "history.csv"), gauss(out_dir / "gauss.csv");
-  if (!history || !gauss) throw std::runtime_error(out_dir.string() + ": cannot write outputs");
+  std::ofstream history, gauss;
+  if (placement.write_outputs) {
+    history.open(out_dir / "history.csv");
+    gauss.open(out_dir / "gauss.csv");
+    if (!history || !gauss) throw std::runtime_error(out_dir.string() + ": cannot write outputs");
+  }
   history << "increment,time,eps11,q_over_s2,sigma1_over_s2,sigma1,epsv,newton_iterations,cuts,"
              "wall_s,work_macro,work_rev,hill_mandel_error\n";
   gauss << "increment,eps11,element,point,x,y,sigma11,sigma22,sigma12,s1,s2,cemented_fraction\n";

@@ -220,7 +220,7 @@ void FileExchange::share(std::span<const fem::Mat2> F_trial, bool tangent,
   }
 }
 
-void FileExchange::committed() {
+void FileExchange::committed(std::vector<dem::RevState>&) {
   base_ = last_request_;
   // Only the base's files are needed from now on.
   for (const auto& entry : std::filesystem::directory_iterator(folder())) {

@@ -388,7 +388,7 @@ void RevMaterial::commit() {
     converged_z_[q] = trial_results_[q].coordination;
     converged_work_[q] = trial_results_[q].work_density;
   }
-  exchange_->committed();
+  exchange_->committed(converged_);
 }
 
 std::vector<double> RevMaterial::save_state() const {

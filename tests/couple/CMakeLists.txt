@@ -1,4 +1,4 @@
-add_executable(test_couple test_rev_material.cpp)
+add_executable(test_couple test_rev_material.cpp test_placement.cpp)
 target_link_libraries(test_couple PRIVATE femdem::couple femdem_catch_main)
 add_test(NAME couple.rev_material COMMAND test_couple)
 set_tests_properties(couple.rev_material PROPERTIES TIMEOUT 600)
@@ -31,3 +31,14 @@ add_test(NAME couple.cosim_part_mismatch
 set_tests_properties(couple.cosim_part_mismatch PROPERTIES
   DEPENDS couple.cosim_files_equal_in_process
   PASS_REGULAR_EXPRESSION "request-[0-9]+.h5: the request is split in 3 parts, not 5")
+
+# MPI (docs/cosim.md): the tiny scene on 1 rank (in-process) and on 2 ranks gives the same
+# history.csv (all columns but wall_s) and gauss.csv byte for byte.
+if(TARGET femdem::couple_mpi)
+  find_program(MPIEXEC_PROGRAM NAMES mpirun mpiexec)
+  add_test(NAME couple.mpi_ranks_equal_in_process
+    COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/mpi_identity.sh ${MPIEXEC_PROGRAM} $<TARGET_FILE:femdem>
+            ${data}/tiny.yaml ${CMAKE_CURRENT_BINARY_DIR}/mpi-tiny)
+  set_tests_properties(couple.mpi_ranks_equal_in_process PROPERTIES TIMEOUT 600
+    PASS_REGULAR_EXPRESSION "1 and 2 ranks agree exactly")
+endif()

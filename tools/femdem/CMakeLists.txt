@@ -1,6 +1,9 @@
 add_executable(femdem femdem.cpp)
 target_include_directories(femdem PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../common)
 target_link_libraries(femdem PRIVATE femdem::couple)
+if(TARGET femdem::couple_mpi)
+  target_link_libraries(femdem PRIVATE femdem::couple_mpi)
+endif()
 # The REV tool of the file-based co-simulation (docs/cosim.md).
 add_executable(femdem-rev femdem_rev.cpp)
 target_include_directories(femdem-rev PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../common)

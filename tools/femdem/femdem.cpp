@@ -7,6 +7,11 @@
 
 #include "cli.hpp"
 #include "femdem/couple/biaxial.hpp"
+#ifdef FEMDEM_WITH_MPI
+#include <cstdlib>
+
+#include "femdem/couple/mpi_exchange.hpp"
+#endif
 
 namespace {
 void top_help() {
@@ -67,8 +72,37 @@ int main(int argc, char** argv) {
     } else if (args.has("--launch")) {
       args.usage_error("--launch needs --exchange");
     }
+    femdem::couple::Placement placement;
+    placement.files = files ? &*files : nullptr;
+#ifdef FEMDEM_WITH_MPI
+    // Under mpirun (OpenMPI or a PMI launcher): the Gauss points are spread over the ranks.
+    const bool under_mpi =
+        std::getenv("OMPI_COMM_WORLD_SIZE") || std::getenv("PMI_SIZE") || std::getenv("PMIX_RANK");
+    struct MpiSession {
+      bool active = false;
+      ~MpiSession() {
+        if (active) MPI_Finalize();
+      }
+    } mpi;
+    if (under_mpi) {
+      if (files) args.usage_error("--exchange and mpirun are alternatives: use one");
+      MPI_Init(&argc, &argv);
+      mpi.active = true;
+      int rank = 0, size = 1;
+      MPI_Comm_rank(MPI_COMM_WORLD, &rank);
+      MPI_Comm_size(MPI_COMM_WORLD, &size);
+      placement.write_outputs = rank == 0;
+      placement.make_exchange = [](const std::string&) {
+        return std::make_shared<femdem::couple::MpiExchange>(MPI_COMM_WORLD);
+      };
+      if (rank == 0) std::cout << "MPI: " << size << " ranks share the Gauss points\n";
+    }
+#endif
     const auto summary =
-        femdem::couple::run_biaxial(scene, args.get("--out"), std::cout, files ? &*files : nullptr);
+        femdem::couple::run_biaxial(scene, args.get("--out"), std::cout, placement);
+#ifdef FEMDEM_WITH_MPI
+    if (!placement.write_outputs) return 0;
+#endif
     std::printf(
         "increments=%d\npeak_q_over_s2=%.6g\neps11_at_peak=%.6g\nnewton_iterations=%d\nwall_s=%."
         "2f\n",

@@ -4,6 +4,8 @@
 #include <array>
 #include <cstdint>
 #include <filesystem>
+#include <functional>
+#include <memory>
 #include <iosfwd>
 #include <optional>
 #include <string>
@@ -52,10 +54,18 @@ struct BiaxialSummary {
 
 /// Runs the scene, writing out_dir/history.csv, out_dir/gauss.csv and out_dir/rev.h5 (the REV
 /// used at every point, for the stand-alone comparison). One progress line per increment to log.
-/// With `files`, the Gauss points are evaluated by REV tools through exchange files
-/// (file_exchange.hpp); the numbers are the same as in-process.
+/// Where the Gauss points are evaluated (docs/cosim.md); the numbers are the same everywhere.
+struct Placement {
+  /// File-based co-simulation: REV tools evaluate the points through exchange files.
+  const FileExchangeOptions* files = nullptr;
+  /// Otherwise, if set: the exchange of each material (e.g. MPI); null: in-process.
+  std::function<std::shared_ptr<PointExchange>(const std::string& material)> make_exchange;
+  /// false on MPI ranks other than 0: compute, but write no file and no log.
+  bool write_outputs = true;
+};
+
 BiaxialSummary run_biaxial(const BiaxialScene& scene, const std::filesystem::path& out_dir,
-                           std::ostream& log, const FileExchangeOptions* files = nullptr);
+                           std::ostream& log, const Placement& placement = {});
 
 /// Current area enclosed by the boundary groups bottom, right, top, left (exact for the
 /// quadratic edges), for epsv = 1 - A/A0.

@@ -36,7 +36,7 @@ class FileExchange final : public PointExchange {
   std::vector<std::size_t> owned(std::size_t) const override { return {}; }
   void share(std::span<const fem::Mat2> F_trial, bool tangent,
              std::span<PointResult> results) override;
-  void committed() override;
+  void committed(std::vector<dem::RevState>& converged) override;
   void gather_states(std::vector<dem::RevState>& converged) override;
   /// Requests written so far.
   long long requests() const { return next_request_; }

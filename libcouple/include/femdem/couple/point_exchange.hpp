@@ -49,8 +49,10 @@ class PointExchange {
   /// those of the evaluation (a remote evaluator needs them).
   virtual void share(std::span<const fem::Mat2> F_trial, bool tangent,
                      std::span<PointResult> results) = 0;
-  /// The last shared evaluation became the converged state.
-  virtual void committed() = 0;
+  /// The last shared evaluation became the converged state (`converged` holds the committed
+  /// states of the points owned here). An exchange may move states between processes here
+  /// (rebalancing), after which owned() changes.
+  virtual void committed(std::vector<dem::RevState>& converged) = 0;
   /// Fill the converged states of the points not owned here (checkpoints need all of them).
   virtual void gather_states(std::vector<dem::RevState>& converged) = 0;
 };
@@ -60,7 +62,7 @@ class LocalExchange final : public PointExchange {
  public:
   std::vector<std::size_t> owned(std::size_t n) const override;
   void share(std::span<const fem::Mat2>, bool, std::span<PointResult>) override {}
-  void committed() override {}
+  void committed(std::vector<dem::RevState>&) override {}
   void gather_states(std::vector<dem::RevState>&) override {}
 };
 
