@@ -32,7 +32,7 @@ void write_law(h5::Writer& w, const RevLawOptions& law) {
   w.attribute("kinetic_tolerance", law.kinetic_tolerance);
   w.attribute("max_relax_steps", static_cast<double>(law.max_relax_steps));
   w.attribute("relax_per_deform_step", law.relax_per_deform_step);
-  w.attribute("tangent_kind", law.tangent == TangentKind::elastic ? 0.0 : 1.0);
+  w.attribute("tangent_kind", static_cast<double>(static_cast<int>(law.tangent)));
   w.attribute("perturbation", law.perturbation);
   w.attribute("max_increment", law.max_increment);
   w.doubles("frame", flat(law.frame), 4, 0);

@@ -17,10 +17,20 @@ namespace femdem::couple {
 TangentKind tangent_kind_from_string(const std::string& name) {
   if (name == "elastic") return TangentKind::elastic;
   if (name == "perturbation") return TangentKind::perturbation;
-  throw std::invalid_argument("unknown tangent '" + name + "' (known: elastic, perturbation)");
+  if (name == "condensed") return TangentKind::condensed;
+  throw std::invalid_argument("unknown tangent '" + name +
+                              "' (known: elastic, perturbation, condensed)");
 }
 std::string to_string(TangentKind kind) {
-  return kind == TangentKind::elastic ? "elastic" : "perturbation";
+  switch (kind) {
+    case TangentKind::elastic:
+      return "elastic";
+    case TangentKind::perturbation:
+      return "perturbation";
+    case TangentKind::condensed:
+      return "condensed";
+  }
+  return "?";
 }
 
 PointResponse drive_rev(dem::Rev& rev, const dem::RevState& start, const Eigen::Matrix2d& F_target,
@@ -302,8 +312,11 @@ PointResult evaluate_rev_point(const dem::RevState& converged, const fem::Mat2& 
       return result;
     }
     if (!tangent) return result;
-    if (options.tangent == TangentKind::elastic) {
-      const Eigen::Matrix4d c = s2 * rotate4(contact_spatial_tangent(rev), Q.transpose());
+    if (options.tangent != TangentKind::perturbation) {
+      const Eigen::Matrix4d c_rev = options.tangent == TangentKind::elastic
+                                        ? contact_spatial_tangent(rev)
+                                        : condensed_spatial_tangent(rev);
+      const Eigen::Matrix4d c = s2 * rotate4(c_rev, Q.transpose());
       result.A = spatial_to_material_tangent(c, result.sigma, F);
     } else {
       const double h = options.perturbation;

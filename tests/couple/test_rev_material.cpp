@@ -327,3 +327,40 @@ TEST_CASE("Hill-Mandel: macro work = REV cell work, to a rate effect that vanish
                                               << ", I 1e-3 x16 " << fine_slow << ", I 2.5e-4 x16 "
                                               << fine_slower);
 }
+
+// The condensed tangent predicts the relaxed (quasi-static) response of the REV to a small F
+// increment: compare with finite differences of the REV relaxed to a tight tolerance, on an REV
+// whose contacts cannot slide (mu huge), so that the contact states are those the tangent
+// freezes. The affine (elastic) tangent, where the grains cannot rearrange, is stiffer.
+TEST_CASE("condensed tangent = finite differences of the relaxed REV; stiffer affine one",
+          "[couple]") {
+  RevLawOptions o = fast_options();
+  o.inertial_number = 1e-3;
+  o.unbalanced_tolerance = 1e-6;
+  o.kinetic_tolerance = 1e-12;
+  o.max_relax_steps = 400000;
+  o.perturbation = 1e-6;
+  const dem::RevState base = frozen_base();
+  auto tangent_of = [&](couple::TangentKind kind) {
+    RevLawOptions k = o;
+    k.tangent = kind;
+    RevMaterial material({base}, k);
+    material.initialize(1);
+    std::vector<fem::Mat2> F{fem::Mat2::Identity()}, P(1);
+    std::vector<fem::Mat4> A(1);
+    material.evaluate(F, P, A, fem::TangentRequest::consistent);
+    return A[0];
+  };
+  const fem::Mat4 condensed = tangent_of(couple::TangentKind::condensed);
+  const fem::Mat4 affine = tangent_of(couple::TangentKind::elastic);
+  const fem::Mat4 relaxed = tangent_of(couple::TangentKind::perturbation);
+  INFO("condensed\n" << condensed << "\naffine\n" << affine << "\nrelaxed REV (FD)\n" << relaxed);
+  // Compression moduli (A_1111, A_2222) and the shear modulus (A_1212).
+  // (Measured: condensed within 0.3 % of the relaxed REV on every entry; the affine tangent 16 %
+  // stiffer in compression and 2.5 times in shear.)
+  for (int d : {0, 3, 1}) CHECK(condensed(d, d) == Approx(relaxed(d, d)).epsilon(0.02));
+  CHECK(rel(condensed, relaxed) < 0.02);
+  CHECK(affine(0, 0) > 1.1 * relaxed(0, 0));
+  CHECK(affine(3, 3) > 1.1 * relaxed(3, 3));
+  CHECK(affine(1, 1) > 2.0 * relaxed(1, 1));
+}

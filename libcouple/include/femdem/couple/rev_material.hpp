@@ -27,7 +27,7 @@ namespace femdem::couple {
 
 class ThreadPool;
 
-enum class TangentKind { elastic, perturbation };
+enum class TangentKind { elastic, perturbation, condensed };
 TangentKind tangent_kind_from_string(const std::string& name);  // throws std::invalid_argument
 std::string to_string(TangentKind kind);
 
@@ -76,6 +76,11 @@ PointResponse drive_rev(dem::Rev& rev, const dem::RevState& start, const Eigen::
 ///   d sigma_ij = c_ijkl G_kl,  G = dF F^-1 (the increment of the displacement gradient on the
 ///   current configuration), Mat4 index (2i+j, 2k+l). See docs/couple.md for the derivation.
 Eigen::Matrix4d contact_spatial_tangent(const dem::Rev& rev);
+
+/// The same with the grain fluctuations (displacements and spins) condensed out: the grains
+/// move to the new quasi-static equilibrium at fixed contact set and sliding states (a sparse
+/// solve of 3 N unknowns). Softer than the affine tangent; see docs/couple.md §2.
+Eigen::Matrix4d condensed_spatial_tangent(const dem::Rev& rev);
 
 /// A_iJkL = J F^-1_Jj F^-1_Ll (c_ijkl + sigma_ij delta_kl - sigma_il delta_jk).
 Eigen::Matrix4d spatial_to_material_tangent(const Eigen::Matrix4d& c, const Eigen::Matrix2d& sigma,
