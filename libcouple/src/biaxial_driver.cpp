@@ -64,7 +64,7 @@ BiaxialSummary run_biaxial(const BiaxialScene& scene, const std::filesystem::pat
   std::ostream& log = placement.write_outputs ? log_out : null_log;
   if (placement.write_outputs) std::filesystem::create_directories(out_dir);
   const FileExchangeOptions* files = placement.files;
-  auto exchange_for = [&](const std::string& material, const dem::RevState& initial,
+  auto exchange_for = [&](const std::string& material, const std::vector<dem::RevState>& initial,
                           const RevLawOptions& law) -> std::shared_ptr<PointExchange> {
     if (files) return std::make_shared<FileExchange>(*files, material, initial, law);
     if (placement.make_exchange) return placement.make_exchange(material);
@@ -91,6 +91,16 @@ BiaxialSummary run_biaxial(const BiaxialScene& scene, const std::filesystem::pat
     log << line;
   }
   if (placement.write_outputs) dem::save_rev((out_dir / "rev.h5").string(), rev, config_yaml);
+  // Distinct REVs: the same preparation with other seeds; Gauss point q gets seed q % k.
+  std::vector<dem::RevState> revs{rev};
+  for (std::size_t k = 1; k < scene.rev_seeds.size(); ++k) {
+    dem::RevConfig config = scene.rev_config;
+    config.seed = scene.rev_seeds[k];
+    revs.push_back(dem::prepare_rev(config));
+  }
+  if (revs.size() > 1)
+    log << "REV: " << revs.size() << " distinct REVs (seeds listed in rev.seeds), point q gets "
+        << "seed q % " << revs.size() << "\n";
 
   // 2. Mesh and materials. REV axis 1 (the stand-alone biaxial test's axis) is the FEM's y.
   fem::RectangleSpec spec;
@@ -105,13 +115,14 @@ BiaxialSummary run_biaxial(const BiaxialScene& scene, const std::filesystem::pat
   law.sigma2 = scene.sigma2;
   law.frame << 0.0, 1.0, 1.0, 0.0;
   law.threads = scene.threads;
-  auto domain = std::make_shared<RevMaterial>(std::vector<dem::RevState>{rev}, law);
-  // File-based co-simulation: the REVs are evaluated by femdem-rev processes (docs/cosim.md).
-  domain->set_exchange(exchange_for("domain", rev, law));
+  auto domain = std::make_shared<RevMaterial>(revs, law);
+  // Where the points are evaluated: here, femdem-rev processes or MPI ranks (docs/cosim.md).
+  domain->set_exchange(exchange_for("domain", revs, law));
   std::vector<fem::MaterialAssignment> materials{{"domain", domain}};
   if (!scene.weak_cells.empty()) {
-    const dem::RevState weak = weakened(rev, scene.weak_p_star);
-    auto weak_material = std::make_shared<RevMaterial>(std::vector<dem::RevState>{weak}, law);
+    std::vector<dem::RevState> weak;
+    for (const dem::RevState& r : revs) weak.push_back(weakened(r, scene.weak_p_star));
+    auto weak_material = std::make_shared<RevMaterial>(weak, law);
     weak_material->set_exchange(exchange_for("weak", weak, law));
     materials.push_back({"weak", weak_material});
     log << "imperfection: " << scene.weak_cells.size()

@@ -74,7 +74,9 @@ BiaxialScene load_biaxial_scene(const std::filesystem::path& file) {
   if (!rev)
     c.fail("rev",
            "missing: give rev.file (a prepared rev.h5) or rev.config (libdem RevConfig keys)");
-  c.keys(rev, "rev", {"file", "config"});
+  c.keys(rev, "rev", {"file", "config", "seeds"});
+  if (rev["seeds"] && !rev["config"])
+    c.fail("rev.seeds", "needs rev.config (the REVs are prepared from it, one per seed)");
   if (rev["file"] && rev["config"]) c.fail("rev", "give either file or config, not both");
   if (rev["file"]) {
     std::filesystem::path p = c.get<std::string>(rev, "file", "");
@@ -87,6 +89,20 @@ BiaxialScene load_biaxial_scene(const std::filesystem::path& file) {
       s.rev_config = dem::parse_rev_config(out.c_str(), file.string() + " (rev.config)");
     } catch (const std::exception& e) {
       throw std::runtime_error(e.what());
+    }
+    if (const YAML::Node seeds = rev["seeds"]) {
+      if (!seeds.IsSequence() || seeds.size() < 1 || seeds.size() > 4096)
+        c.fail("rev.seeds", "expected a list of 1..4096 non-negative integers");
+      for (const YAML::Node& seed : seeds) {
+        long long value = -1;
+        try {
+          value = seed.as<long long>();
+        } catch (const std::exception&) {
+        }
+        if (value < 0) c.fail("rev.seeds", "expected a list of 1..4096 non-negative integers");
+        s.rev_seeds.push_back(static_cast<std::uint64_t>(value));
+      }
+      s.rev_config.seed = s.rev_seeds.front();
     }
   } else {
     c.fail("rev", "give rev.file or rev.config");

@@ -60,6 +60,7 @@ struct Request {
   bool tangent = false;
   std::size_t n_points = 0;
   int parts = 1;
+  std::size_t initial_states = 1;
   std::vector<std::uint64_t> offsets;
   RevLawOptions law;
   std::vector<double> F;  // n x 4
@@ -73,6 +74,9 @@ Request read_request(const std::filesystem::path& path, bool with_F) {
   q.tangent = r.attribute("tangent") != 0.0;
   q.n_points = static_cast<std::size_t>(r.attribute("n_points"));
   q.parts = static_cast<int>(r.attribute("parts"));
+  q.initial_states = static_cast<std::size_t>(r.attribute("initial_states"));
+  if (q.initial_states < 1)
+    throw std::runtime_error(path.string() + ": attribute 'initial_states' must be >= 1");
   if (q.parts < 1) throw std::runtime_error(path.string() + ": attribute 'parts' must be >= 1");
   q.offsets = r.uint64s("part_offsets", static_cast<std::size_t>(q.parts) + 1);
   if (q.offsets.front() != 0 || q.offsets.back() != q.n_points)
@@ -84,13 +88,19 @@ Request read_request(const std::filesystem::path& path, bool with_F) {
 
 // Converged states of points [first, first + count) after request `base` of `folder`.
 std::vector<dem::RevState> base_states(const std::filesystem::path& folder, long long base,
-                                       std::size_t first, std::size_t count) {
+                                       std::size_t first, std::size_t count,
+                                       std::size_t initial_states) {
   std::vector<dem::RevState> states;
   states.reserve(count);
-  if (base < 0) {
-    dem::RevState initial = dem::load_rev((folder / "initial.h5").string());
-    initial.track_energy = false;  // as RevMaterial's converged states
-    states.assign(count, initial);
+  if (base < 0) {  // point q starts from initial-(q % k).h5, as in RevMaterial::initialize
+    std::vector<dem::RevState> initial;
+    for (std::size_t k = 0; k < std::min(initial_states, count); ++k) {
+      const std::size_t which = (first + k) % initial_states;
+      initial.push_back(
+          dem::load_rev((folder / ("initial-" + std::to_string(which) + ".h5")).string()));
+      initial.back().track_energy = false;  // as RevMaterial's converged states
+    }
+    for (std::size_t k = 0; k < count; ++k) states.push_back(initial[k % initial.size()]);
     return states;
   }
   const Request b = read_request(folder / request_name(base), false);
@@ -147,12 +157,19 @@ std::vector<std::size_t> balanced_ranges(std::size_t n, int parts,
 }
 
 FileExchange::FileExchange(FileExchangeOptions options, std::string material,
-                           const dem::RevState& initial_state, const RevLawOptions& law)
-    : options_(std::move(options)), material_(std::move(material)), law_(law) {
+                           const std::vector<dem::RevState>& initial_states,
+                           const RevLawOptions& law)
+    : options_(std::move(options)),
+      material_(std::move(material)),
+      law_(law),
+      initial_states_(initial_states.size()) {
   if (options_.parts < 1) throw std::invalid_argument("file exchange: parts must be >= 1");
+  if (initial_states.empty()) throw std::invalid_argument("file exchange: no initial REV state");
   std::filesystem::remove_all(folder());
   std::filesystem::create_directories(folder());
-  dem::save_rev((folder() / "initial.h5").string(), initial_state);
+  for (std::size_t k = 0; k < initial_states.size(); ++k)
+    dem::save_rev((folder() / ("initial-" + std::to_string(k) + ".h5")).string(),
+                  initial_states[k]);
 }
 
 void FileExchange::share(std::span<const fem::Mat2> F_trial, bool tangent,
@@ -169,6 +186,7 @@ void FileExchange::share(std::span<const fem::Mat2> F_trial, bool tangent,
     w.attribute("n_points", static_cast<double>(n));
     w.attribute("parts", options_.parts);
     w.string_attribute("material", material_);
+    w.attribute("initial_states", static_cast<double>(initial_states_));
     write_law(w, law_);
     w.uint64s("part_offsets", std::vector<std::uint64_t>(offsets.begin(), offsets.end()));
     std::vector<double> F;
@@ -234,7 +252,7 @@ void FileExchange::committed(std::vector<dem::RevState>&) {
 
 void FileExchange::gather_states(std::vector<dem::RevState>& converged) {
   if (base_ < 0) return;  // the initial states are the material's own
-  converged = base_states(folder(), base_, 0, converged.size());
+  converged = base_states(folder(), base_, 0, converged.size(), initial_states_);
 }
 
 PartReport evaluate_request_part(const std::filesystem::path& request_path, int part, int parts,
@@ -253,7 +271,8 @@ PartReport evaluate_request_part(const std::filesystem::path& request_path, int 
   report.first = request.offsets[part];
   report.count = request.offsets[part + 1] - report.first;
   report.response = folder / response_name(request.id, part, parts);
-  std::vector<dem::RevState> states = base_states(folder, request.base, report.first, report.count);
+  std::vector<dem::RevState> states =
+      base_states(folder, request.base, report.first, report.count, request.initial_states);
   std::vector<PointResult> results(report.count);
   ThreadPool pool(threads);
   pool.parallel_for(report.count, [&](std::size_t k) {

@@ -26,6 +26,9 @@ struct BiaxialScene {
   // The REV: a prepared state file, or a libdem RevConfig prepared at start-up.
   std::optional<std::filesystem::path> rev_file;
   dem::RevConfig rev_config;
+  /// Distinct REVs (rev.seeds, with rev.config): one preparation per seed, point q gets
+  /// seeds[q % k]; rev_config.seed is seeds[0]. Empty: one REV everywhere (the paper).
+  std::vector<std::uint64_t> rev_seeds;
   // Physical confining pressure (stress units of the scene): lateral follower pressure and the
   // REV's stress unit.
   double sigma2 = 100e3;

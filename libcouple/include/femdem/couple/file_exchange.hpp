@@ -29,10 +29,11 @@ struct FileExchangeOptions {
 
 class FileExchange final : public PointExchange {
  public:
-  /// `material`: a folder name (e.g. the physical group). `initial_state`: the REV of every point
-  /// before the first commit (written once to MATERIAL/initial.h5). Clears MATERIAL/ first.
+  /// `material`: a folder name (e.g. the physical group). `initial_states`: the REVs before the
+  /// first commit, point q starting from initial_states[q % k] as in RevMaterial (written once
+  /// to MATERIAL/initial-K.h5). Clears MATERIAL/ first.
   FileExchange(FileExchangeOptions options, std::string material,
-               const dem::RevState& initial_state, const RevLawOptions& law);
+               const std::vector<dem::RevState>& initial_states, const RevLawOptions& law);
   std::vector<std::size_t> owned(std::size_t) const override { return {}; }
   void share(std::span<const fem::Mat2> F_trial, bool tangent,
              std::span<PointResult> results) override;
@@ -47,6 +48,7 @@ class FileExchange final : public PointExchange {
   std::string material_;
   RevLawOptions law_;
   long long next_request_ = 0, last_request_ = -1, base_ = -1;
+  std::size_t initial_states_ = 1;
   std::vector<double> last_cost_;  ///< DEM steps per point of the last evaluation (balancing)
 };
 
