@@ -1,4 +1,5 @@
 // The in-process FEMxDEM biaxial test (SPEC.md §6).
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -254,6 +255,26 @@ BiaxialSummary run_biaxial(const BiaxialScene& scene, const std::filesystem::pat
   solver.run_stage(stage, [&](const fem::IncrementReport& r) {
     record(r.increment, r.time, r.iterations, r.cuts);
   });
+
+  // 5. The final REVs of the Gauss points with the lowest and the highest cemented fraction
+  //    (in the band / outside it: the points of Fig. 7), for pictures of a Gauss-point REV.
+  const std::vector<double> cemented = solver.output("cemented_fraction");
+  const std::size_t in_band = static_cast<std::size_t>(
+      std::min_element(cemented.begin(), cemented.end()) - cemented.begin());
+  const std::size_t outside = static_cast<std::size_t>(
+      std::max_element(cemented.begin(), cemented.end()) - cemented.begin());
+  const auto& offsets = solver.point_offsets();
+  for (const fem::MaterialAssignment& assignment : materials) {
+    const auto* material = static_cast<const RevMaterial*>(assignment.model.get());
+    const std::vector<dem::RevState> states = material->gathered_states();  // collective
+    std::size_t local = 0;
+    for (int e : mesh.group(assignment.group).elements)
+      for (std::size_t p = offsets[e]; p < offsets[e + 1]; ++p, ++local) {
+        if (!placement.write_outputs) continue;
+        if (p == in_band) dem::save_rev((out_dir / "rev-in-band.h5").string(), states[local]);
+        if (p == outside) dem::save_rev((out_dir / "rev-outside.h5").string(), states[local]);
+      }
+  }
   summary.wall_s = wall();
   return summary;
 }

@@ -404,6 +404,12 @@ void RevMaterial::commit() {
   exchange_->committed(converged_);
 }
 
+std::vector<dem::RevState> RevMaterial::gathered_states() const {
+  std::vector<dem::RevState> all = converged_;
+  exchange_->gather_states(all);
+  return all;
+}
+
 std::vector<double> RevMaterial::save_state() const {
   std::vector<dem::RevState> all = converged_;
   exchange_->gather_states(all);

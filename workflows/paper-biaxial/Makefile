@@ -2,18 +2,20 @@
 #   make quick   2 x 4 Q8, 80-grain REVs, 5 % axial strain: about two minutes on 2 cores
 #   make paper   8 x 16 Q8 (512 REVs of 400 grains), 10 % in 100 increments: hours
 # Data and figures land in out-quick/ and out-paper/ (fig5.png: macro q/sigma2 and eps_v against
-# eps11 with the single-REV dem-run curve; fig7.png: principal stresses of two Gauss points).
+# eps11 with the single-REV dem-run curve; fig7.png: principal stresses of two Gauss points;
+# fig2-in-band.png, fig2-outside.png: the final REVs of those two points, with contact forces).
 BUILD   ?= ../../build
 FEMDEM  ?= $(BUILD)/bin/femdem
 DEMRUN  ?= $(BUILD)/bin/dem-run
+DEMDRAW ?= $(BUILD)/bin/dem-draw
 PYTHON  ?= /usr/bin/python3
 THREADS ?= 0
 STRAIN_quick = 0.05
 STRAIN_paper = 0.1
 
 .PHONY: quick paper clean
-quick: out-quick/fig5.png
-paper: out-paper/fig5.png
+quick: out-quick/fig5.png out-quick/fig2-in-band.png
+paper: out-paper/fig5.png out-paper/fig2-in-band.png
 
 .PRECIOUS: out-%/history.csv out-%/rev-biaxial.csv
 out-%/history.csv: %.yaml $(FEMDEM)
@@ -26,6 +28,12 @@ out-%/rev-biaxial.csv: out-%/history.csv
 
 out-%/fig5.png: out-%/history.csv out-%/rev-biaxial.csv plot.py
 	$(PYTHON) plot.py out-$*
+
+# Fig. 2 for a Gauss point: the final REVs of the points of Fig. 7 (in the band, outside).
+out-%/fig2-in-band.png: out-%/history.csv
+	$(DEMDRAW) --rev out-$*/rev-in-band.h5 --out $@ --title "REV in the band (end of the run)"
+	$(DEMDRAW) --rev out-$*/rev-outside.h5 --out out-$*/fig2-outside.png \
+	  --title "REV outside the band (end of the run)"
 
 clean:
 	rm -rf out-quick out-paper

@@ -127,7 +127,10 @@ class RevMaterial final : public fem::MaterialModel {
   void set_exchange(std::shared_ptr<PointExchange> exchange);
   /// Results of the last evaluate() (all points).
   const std::vector<PointResult>& trial_results() const { return trial_results_; }
+  /// Converged state of point q, valid only for points evaluated in this process.
   const dem::RevState& converged_state(std::size_t q) const { return converged_[q]; }
+  /// Converged states of all points, gathered from wherever they live (collective under MPI).
+  std::vector<dem::RevState> gathered_states() const;
   const dem::RevState& trial_state(std::size_t q) const { return trial_[q]; }
   /// Physical Cauchy stress of the converged state of point q (FEM frame).
   const Eigen::Matrix2d& converged_cauchy(std::size_t q) const { return converged_sigma_[q]; }
