@@ -12,4 +12,7 @@ grep -q "MPI: 2 ranks" "$out/two.log"
 for run in one two; do cut -d, -f10 --complement "$out/$run/history.csv" > "$out/$run.csv"; done
 cmp "$out/one.csv" "$out/two.csv"
 cmp "$out/one/gauss.csv" "$out/two/gauss.csv"
+# The final REV of the band's Gauss point, gathered from its rank: the same content.
+for run in one two; do h5dump "$out/$run/rev-in-band.h5" | tail -n +2 > "$out/$run-rev.txt"; done
+cmp "$out/one-rev.txt" "$out/two-rev.txt"
 echo "1 and 2 ranks agree exactly"
