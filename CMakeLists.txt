@@ -19,6 +19,14 @@ if(FEMDEM_NATIVE)
   add_compile_options(-march=native)
 endif()
 add_compile_options(-Wall -Wextra -Wno-unused-parameter)
+# Fuzzing build (fuzz/, `make test-fuzz`): clang, every library instrumented for libFuzzer with
+# AddressSanitizer and UndefinedBehaviorSanitizer.
+option(FEMDEM_FUZZ "Build the fuzz targets of fuzz/ (needs clang)" OFF)
+if(FEMDEM_FUZZ)
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=all
+                      -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(HDF5 REQUIRED COMPONENTS C)
@@ -38,7 +46,7 @@ foreach(part libdem libfem libcouple)
     add_subdirectory(${part})
   endif()
 endforeach()
-foreach(part tools bench tests examples)
+foreach(part tools bench tests examples fuzz)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${part}/CMakeLists.txt)
     add_subdirectory(${part})
   endif()

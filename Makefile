@@ -9,7 +9,14 @@ CMAKE_FLAGS ?= -DCMAKE_BUILD_TYPE=Release
 SANITIZE_BUILD ?= build-sanitize
 SANITIZE_FLAGS := -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer
 
-.PHONY: all deps configure build test test-fast test-sanitize demo clean format
+# Every file reader fuzzed for FUZZ_SECONDS each, from its committed corpus (fuzz/corpus/);
+# new inputs go to a scratch corpus, so the committed one is never modified by a run.
+FUZZ_BUILD ?= build-fuzz
+FUZZ_SECONDS ?= 20
+FUZZ_TARGETS := fuzz_rev_config fuzz_couple_scene fuzz_fem_scene fuzz_gmsh_mesh fuzz_rev_h5 \
+                fuzz_exchange_h5
+
+.PHONY: all deps configure build test test-fast test-sanitize test-fuzz demo clean format
 
 all: build
 
@@ -22,7 +29,7 @@ configure: deps
 build: configure
 	@cmake --build $(BUILD) -j $(JOBS)
 
-test: test-fast test-sanitize
+test: test-fast test-sanitize test-fuzz
 
 test-fast: build
 	cd $(BUILD) && ctest --output-on-failure -j $(JOBS) --timeout 1500
@@ -42,5 +49,19 @@ demo: build
 format:
 	@git ls-files '*.cpp' '*.hpp' | xargs clang-format -i
 
+test-fuzz: deps
+	@CC=clang CXX=clang++ cmake -S . -B $(FUZZ_BUILD) -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+	  -DFEMDEM_FUZZ=ON > /dev/null
+	@cmake --build $(FUZZ_BUILD) -j $(JOBS) --target fuzz_all
+	@for t in $(FUZZ_TARGETS); do \
+	  mkdir -p $(FUZZ_BUILD)/corpus/$$t $(FUZZ_BUILD)/findings/$$t; \
+	  echo "fuzz: $$t for $(FUZZ_SECONDS) s"; \
+	  ( cd $(FUZZ_BUILD)/findings/$$t && ../../fuzz/$$t -max_total_time=$(FUZZ_SECONDS) \
+	      -timeout=20 -rss_limit_mb=4096 -print_final_stats=1 \
+	      ../../corpus/$$t $(CURDIR)/fuzz/corpus/$$t > ../$$t.log 2>&1 ) \
+	    || { tail -40 $(FUZZ_BUILD)/findings/$$t.log; exit 1; }; \
+	  grep -E "stat::number_of_executed_units|stat::new_units_added" $(FUZZ_BUILD)/findings/$$t.log; \
+	done
+
 clean:
-	rm -rf $(BUILD) $(SANITIZE_BUILD)
+	rm -rf $(BUILD) $(SANITIZE_BUILD) $(FUZZ_BUILD)

@@ -120,7 +120,7 @@ BiaxialScene load_biaxial_scene(const std::filesystem::path& file) {
     s.law.inertial_number = c.positive(law, "law.", "inertial_number", s.law.inertial_number);
     if (s.law.inertial_number > 0.1) c.fail("law.inertial_number", "expected <= 0.1");
     try {
-      s.law.tangent = tangent_kind_from_string(c.get<std::string>(law, "tangent", "elastic"));
+      s.law.tangent = tangent_kind_from_string(c.get<std::string>(law, "tangent", "condensed"));
     } catch (const std::invalid_argument& e) {
       c.fail("law.tangent", e.what());
     }

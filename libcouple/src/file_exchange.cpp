@@ -1,6 +1,8 @@
 #include "femdem/couple/file_exchange.hpp"
 
+#include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdlib>
 #include <stdexcept>
 #include <thread>
@@ -38,14 +40,24 @@ void write_law(h5::Writer& w, const RevLawOptions& law) {
   w.doubles("frame", flat(law.frame), 4, 0);
 }
 
+// A numeric attribute within [lo, hi] (finite), or an error naming the file and the attribute.
+double bounded(const h5::Reader& r, const char* name, double lo, double hi, bool integral = false) {
+  const double v = r.attribute(name);
+  if (!(v >= lo && v <= hi) || (integral && v != std::floor(v)))
+    throw std::runtime_error(r.path().string() + ": attribute '" + name + "' = " +
+                             std::to_string(v) + ", expected " + (integral ? "an integer " : "") +
+                             "in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
+  return v;
+}
+
 RevLawOptions read_law(const h5::Reader& r) {
   RevLawOptions law;
-  law.sigma2 = r.attribute("sigma2");
-  law.inertial_number = r.attribute("inertial_number");
-  law.unbalanced_tolerance = r.attribute("unbalanced_tolerance");
-  law.kinetic_tolerance = r.attribute("kinetic_tolerance");
-  law.max_relax_steps = static_cast<std::uint64_t>(r.attribute("max_relax_steps"));
-  law.relax_per_deform_step = r.attribute("relax_per_deform_step");
+  law.sigma2 = bounded(r, "sigma2", 1e-300, 1e300);
+  law.inertial_number = bounded(r, "inertial_number", 1e-300, 1.0);
+  law.unbalanced_tolerance = bounded(r, "unbalanced_tolerance", 0.0, 1e300);
+  law.kinetic_tolerance = bounded(r, "kinetic_tolerance", 0.0, 1e300);
+  law.max_relax_steps = static_cast<std::uint64_t>(bounded(r, "max_relax_steps", 0.0, 1e15, true));
+  law.relax_per_deform_step = bounded(r, "relax_per_deform_step", 0.0, 1e15);
   law.tangent =
       r.attribute("tangent_kind") == 0.0 ? TangentKind::elastic : TangentKind::perturbation;
   law.perturbation = r.attribute("perturbation");
@@ -69,20 +81,25 @@ struct Request {
 Request read_request(const std::filesystem::path& path, bool with_F) {
   const h5::Reader r(path, kRequestFormat, kExchangeFormatVersion);
   Request q;
-  q.id = static_cast<long long>(r.attribute("request"));
-  q.base = static_cast<long long>(r.attribute("base"));
-  q.tangent = r.attribute("tangent") != 0.0;
-  q.n_points = static_cast<std::size_t>(r.attribute("n_points"));
-  q.parts = static_cast<int>(r.attribute("parts"));
-  q.initial_states = static_cast<std::size_t>(r.attribute("initial_states"));
-  if (q.initial_states < 1)
-    throw std::runtime_error(path.string() + ": attribute 'initial_states' must be >= 1");
-  if (q.parts < 1) throw std::runtime_error(path.string() + ": attribute 'parts' must be >= 1");
+  q.id = static_cast<long long>(bounded(r, "request", 0, 1e15, true));
+  q.base = static_cast<long long>(bounded(r, "base", -1, 1e15, true));
+  if (q.base >= q.id)
+    throw std::runtime_error(path.string() + ": attribute 'base' must be an earlier request");
+  q.tangent = bounded(r, "tangent", 0, 1, true) != 0.0;
+  q.n_points = static_cast<std::size_t>(bounded(r, "n_points", 0, 1e7, true));
+  q.parts = static_cast<int>(bounded(r, "parts", 1, 1e6, true));
+  q.initial_states = static_cast<std::size_t>(bounded(r, "initial_states", 1, 4096, true));
   q.offsets = r.uint64s("part_offsets", static_cast<std::size_t>(q.parts) + 1);
-  if (q.offsets.front() != 0 || q.offsets.back() != q.n_points)
-    throw std::runtime_error(path.string() + ": 'part_offsets' must run from 0 to n_points");
+  if (q.offsets.front() != 0 || q.offsets.back() != q.n_points ||
+      !std::is_sorted(q.offsets.begin(), q.offsets.end()))
+    throw std::runtime_error(path.string() + ": 'part_offsets' must increase from 0 to n_points");
   q.law = read_law(r);
-  if (with_F) q.F = r.doubles("F", q.n_points, 4);
+  if (with_F) {
+    q.F = r.doubles("F", q.n_points, 4);
+    for (double v : q.F)
+      if (!std::isfinite(v))
+        throw std::runtime_error(path.string() + ": dataset 'F' has a non-finite value");
+  }
   return q;
 }
 

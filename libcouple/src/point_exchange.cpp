@@ -21,6 +21,13 @@ void pack_point_result(const PointResult& r, std::span<double> out) {
   out[o++] = r.failure.empty() ? 0.0 : 1.0;
 }
 
+namespace {
+// Step counts from a record that came through a file: a count, or 0 when it is not one.
+std::uint64_t as_count(double v) {
+  return v >= 0.0 && v < 9.0e18 ? static_cast<std::uint64_t>(v) : 0;
+}
+}  // namespace
+
 PointResult unpack_point_result(std::span<const double> in) {
   PointResult r;
   std::size_t o = 0;
@@ -33,8 +40,8 @@ PointResult unpack_point_result(std::span<const double> in) {
   r.cemented_fraction = in[o++];
   r.coordination = in[o++];
   r.work_density = in[o++];
-  r.relax_steps = static_cast<std::uint64_t>(in[o++]);
-  r.dem_steps = static_cast<std::uint64_t>(in[o++]);
+  r.relax_steps = as_count(in[o++]);
+  r.dem_steps = as_count(in[o++]);
   if (in[o++] != 0.0) r.failure = "the REV did not respond (evaluated by another process)";
   return r;
 }

@@ -4,7 +4,9 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cmath>
+#include <limits>
 #include <sstream>
+#include <type_traits>
 #include <stdexcept>
 
 #include "femdem/couple/thread_pool.hpp"
@@ -107,12 +109,20 @@ void put_vec(std::vector<double>& out, const V& v) {
   for (auto x : v) out.push_back(static_cast<double>(x));
 }
 
+// Reads what append_state wrote. The data may come from a file (co-simulation responses), so
+// every count and integer is checked before it is used.
 struct Reader {
   std::span<const double> d;
   std::size_t& o;
   double next() {
     if (o >= d.size()) throw std::runtime_error("RevMaterial state: truncated data");
     return d[o++];
+  }
+  double integer(double lo, double hi) {
+    const double v = next();
+    if (!(v >= lo && v <= hi) || v != std::floor(v))
+      throw std::runtime_error("RevMaterial state: corrupt data (an integer out of range)");
+    return v;
   }
   Eigen::Matrix2d m2() {
     Eigen::Matrix2d m;
@@ -124,18 +134,22 @@ struct Reader {
   }
   Eigen::Matrix2i m2i() {
     Eigen::Matrix2i m;
-    m(0, 0) = int(next());
-    m(0, 1) = int(next());
-    m(1, 0) = int(next());
-    m(1, 1) = int(next());
+    m(0, 0) = int(integer(-1e9, 1e9));
+    m(0, 1) = int(integer(-1e9, 1e9));
+    m(1, 0) = int(integer(-1e9, 1e9));
+    m(1, 1) = int(integer(-1e9, 1e9));
     return m;
   }
   template <class T>
   std::vector<T> vec() {
-    const auto n = static_cast<std::size_t>(next());
-    if (o + n > d.size()) throw std::runtime_error("RevMaterial state: truncated data");
+    const auto n = static_cast<std::size_t>(integer(0, double(d.size() - std::min(o, d.size()))));
     std::vector<T> v(n);
-    for (std::size_t i = 0; i < n; ++i) v[i] = static_cast<T>(d[o++]);
+    for (std::size_t i = 0; i < n; ++i) {
+      if constexpr (std::is_integral_v<T>)
+        v[i] = static_cast<T>(integer(0, double(std::numeric_limits<T>::max())));
+      else
+        v[i] = static_cast<T>(d[o++]);
+    }
     return v;
   }
 };
@@ -202,12 +216,12 @@ dem::RevState read_state(std::span<const double> data, std::size_t& offset) {
   s.time_step = r.next();
   s.skin = r.next();
   s.time = r.next();
-  s.steps = std::uint64_t(r.next());
-  s.list_builds = std::uint64_t(r.next());
-  s.remaps = std::uint64_t(r.next());
-  s.cemented_at_reference = std::uint64_t(r.next());
-  s.broken_by_sliding = std::uint64_t(r.next());
-  s.broken_by_opening = std::uint64_t(r.next());
+  s.steps = std::uint64_t(r.integer(0, 9e18));
+  s.list_builds = std::uint64_t(r.integer(0, 9e18));
+  s.remaps = std::uint64_t(r.integer(0, 9e18));
+  s.cemented_at_reference = std::uint64_t(r.integer(0, 9e18));
+  s.broken_by_sliding = std::uint64_t(r.integer(0, 9e18));
+  s.broken_by_opening = std::uint64_t(r.integer(0, 9e18));
   dem::EnergyLedger& e = s.energy;
   e.work_on_cell = r.next();
   e.friction_dissipated = r.next();
@@ -218,6 +232,18 @@ dem::RevState read_state(std::span<const double> data, std::size_t& offset) {
   s.controller.integral(0) = r.next();
   s.controller.integral(1) = r.next();
   s.controller.integral(2) = r.next();
+  // Consistency of what was read (the data may come from a file).
+  const std::size_t n = s.radius.size();
+  const bool sizes = s.sx.size() == n && s.sy.size() == n && s.vx.size() == n && s.vy.size() == n &&
+                     s.omega.size() == n && s.pair_second.size() == s.pair_first.size() &&
+                     s.tangential_force.size() == s.pair_first.size() &&
+                     s.pair_flags.size() == s.pair_first.size();
+  if (!sizes) throw std::runtime_error("RevMaterial state: corrupt data (array sizes differ)");
+  for (std::size_t k = 0; k < s.pair_first.size(); ++k)
+    if (s.pair_first[k] >= n || s.pair_second[k] >= n)
+      throw std::runtime_error("RevMaterial state: corrupt data (a contact names no grain)");
+  if (!s.h.allFinite() || !(std::abs(s.h.determinant()) > 0.0) || !(s.time_step > 0.0))
+    throw std::runtime_error("RevMaterial state: corrupt data (cell or time step)");
   return s;
 }
 

@@ -228,6 +228,9 @@ TEST_CASE(
     "[couple]") {
   RevLawOptions o = fast_options();
   o.frame << 0, 1, 1, 0;  // REV axis 1 = FEM y (vertical)
+  // The affine tangent: on this noisy 60-grain REV at I = 1e-2 the condensed one (the default)
+  // stalls past the peak and the step is cut below its minimum (docs/couple.md §2).
+  o.tangent = couple::TangentKind::elastic;
   auto material = std::make_shared<RevMaterial>(std::vector<dem::RevState>{small_rev()}, o);
   fem::RectangleSpec spec;
   spec.width = 0.05;

@@ -9,7 +9,7 @@ sigma2: 100.0e3          # Pa
 loading: {axial_strain: 0.1, increments: 100}
 law:
   inertial_number: 1.0e-3
-  tangent: elastic
+  tangent: condensed     # 4.5x fewer Newton iterations than elastic on this case (docs/couple.md)
   relaxation: {unbalanced_tolerance: 0, kinetic_tolerance: 0, max_steps: 200, per_deform_step: 0.3}
 newton: {strategy: full, residual_tolerance: 2.0e-2, max_iterations: 30}
 imperfection: {cells: [[0, 5]], p_star: 0.5}

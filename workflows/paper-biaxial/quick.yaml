@@ -7,7 +7,7 @@ sigma2: 100.0e3          # Pa: lateral follower pressure and the REV's stress un
 loading: {axial_strain: 0.05, increments: 20}
 law:
   inertial_number: 1.0e-3
-  tangent: elastic
+  tangent: condensed     # 4.5x fewer Newton iterations than elastic on this case (docs/couple.md)
   # A fixed relaxation length (tolerances 0): the REV response is then a continuous function of
   # F, which Newton needs; a tolerance-based stop makes it jump by 50-step chunks.
   relaxation: {unbalanced_tolerance: 0, kinetic_tolerance: 0, max_steps: 200, per_deform_step: 0.3}

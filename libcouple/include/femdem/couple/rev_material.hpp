@@ -41,7 +41,8 @@ struct RevLawOptions {
   /// that a vanishing increment gets a vanishing relaxation (a continuous response at small
   /// steps, which the Newton iterations and step cutting need).
   double relax_per_deform_step = 0.0;
-  TangentKind tangent = TangentKind::elastic;
+  TangentKind tangent =
+      TangentKind::condensed;  /// the default: fewest Newton iterations (docs/couple.md)
   double perturbation = 1e-4;  ///< |dF| of the finite-difference tangent
   int threads = 0;             ///< 0: hardware_concurrency
   /// Largest |F_trial - F_n| component accepted (beyond: EvaluationFailure, the solver cuts the

@@ -1,0 +1,2 @@
+n_grains: 50
+seed: 7
