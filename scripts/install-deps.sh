@@ -7,6 +7,8 @@ packages=(
   libeigen3-dev libhdf5-dev hdf5-tools libgmsh-dev gmsh libmetis-dev libyaml-cpp-dev catch2
   libopenmpi-dev openmpi-bin
   python3 python3-numpy python3-matplotlib python3-h5py
+  # libFuzzer for the fuzz targets of make test-fuzz (docs/robustness.md)
+  clang libclang-rt-dev
 )
 missing=()
 for p in "${packages[@]}"; do
