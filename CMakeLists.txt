@@ -43,3 +43,8 @@ foreach(part tools bench tests examples)
     add_subdirectory(${part})
   endif()
 endforeach()
+
+# `cmake --install build --prefix P` and find_package(femdem) (cmake/femdemInstall.cmake).
+include(cmake/femdemInstall.cmake)
+# The default scene of `femdem run` (workflows/paper-biaxial/quick.yaml, embedded).
+include(cmake/femdemDefaultScene.cmake)

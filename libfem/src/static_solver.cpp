@@ -506,6 +506,7 @@ struct StaticSolver::Impl {
   }
 
   void log(const IterationReport& ir, bool converged) const {
+    if (options.on_iteration) options.on_iteration(ir);
     if (!options.log) return;
     auto& o = *options.log;
     o << "    it " << ir.iteration << "  |R| = " << ir.residual_norm

@@ -9,6 +9,8 @@
 #include <string>
 #include <vector>
 
+#include "progress.hpp"
+
 namespace femdem::cli {
 
 class Arguments {
@@ -44,6 +46,23 @@ class Arguments {
       values_[opt->name] = argv[++i];
     }
   }
+
+  /// Declares --quiet and --log-level, the same in every tool (see progress.hpp).
+  void logging_options() {
+    flag("--quiet", "print errors only (same as --log-level error)");
+    option("--log-level", "error|warn|info|debug",
+           "how much progress to print on stderr (debug: every Newton iteration)", "info");
+  }
+  /// The level asked for by --quiet / --log-level (a usage error on an unknown level).
+  LogLevel log_level() const {
+    LogLevel level = LogLevel::info;
+    if (!parse_log_level(get("--log-level").empty() ? "info" : get("--log-level"), level))
+      usage_error("--log-level expects one of error, warn, info, debug, got '" +
+                  get("--log-level") + "'");
+    if (has_flag("--quiet")) level = LogLevel::error;
+    return level;
+  }
+  bool has_flag(const std::string& name) const { return flags_.count(name) > 0; }
 
   bool has(const std::string& name) const { return values_.count(name) || flags_.count(name); }
   std::string get(const std::string& name) const {

@@ -121,7 +121,10 @@ int main(int argc, char** argv) {
               "multiply the REV's time step (convergence studies on the same packing)", "1");
   args.option("--out", "run.h5", "final REV state");
   args.option("--csv", "run.csv", "time series (columns in docs/tools.md)");
+  args.logging_options();
   args.parse(argc, argv);
+  // Progress on stderr: the strain reached, elapsed time and time left (progress.hpp).
+  femdem::cli::Progress progress("dem-run", args.log_level());
   try {
     RevState initial = load_rev(args.required("--rev"));
     const double dt_scale = args.number("--time-step-scale");
@@ -143,10 +146,30 @@ int main(int argc, char** argv) {
     };
     std::unique_ptr<CsvWriter> csv;
     if (args.has("--csv")) csv = std::make_unique<CsvWriter>(args.get("--csv"));
+    const bool named_path =
+        path_name == "biaxial" || path_name == "isotropic" || path_name == "shear";
+    if (named_path) progress.set_total(strain, "strain");
+    int outputs = 0;
+    double next_line = 0.1;  // a plain log line every 10 % of the path
     auto observe = [&](const Rev& r) {
       if (csv) csv->write(r, wall());
+      ++outputs;
+      if (!named_path) {
+        progress.set_done(outputs);
+        return;
+      }
+      const double reached = path_strain(r, path_kind(path_name));
+      if (strain > 0 && reached >= next_line * strain - 1e-12) {
+        char line[128];
+        std::snprintf(line, sizeof line, "strain %.4g of %.4g, %llu DEM steps", reached, strain,
+                      (unsigned long long)r.state().steps);
+        progress.step_done(reached, line);
+        while (next_line * strain <= reached + 1e-12) next_line += 0.1;
+      } else {
+        progress.set_done(reached);
+      }
     };
-    if (path_name == "biaxial" || path_name == "isotropic" || path_name == "shear") {
+    if (named_path) {
       PathOptions options;
       options.rate = inertial;  // a = 1, rho = 1, sigma2 = 1: strain rate = inertial number
       options.final_strain = strain;
@@ -156,12 +179,14 @@ int main(int argc, char** argv) {
     } else {
       run_deformation_path(rev, load_f_path(path_name), inertial, every, observe);
     }
+    progress.finish();
     if (csv) csv->close();
     if (args.has("--out")) save_rev(args.get("--out"), rev.state());
     std::printf("dem_steps=%llu\nwall_s=%.3f\nus_per_step=%.3f\n",
                 (unsigned long long)rev.state().steps, wall(),
                 1e6 * wall() / std::max<double>(1.0, double(rev.state().steps)));
   } catch (const std::exception& e) {
+    progress.finish();
     std::cerr << "dem-run: " << e.what() << "\n";
     return 1;
   }

@@ -1,49 +1,30 @@
 // fem-run: runs a libfem scene (YAML) and writes results.h5, results.xdmf and history.csv.
-#include <cstring>
 #include <iostream>
+#include <sstream>
 
+// tools/common (quoted include relative to this file: the folder's CMakeLists adds no path).
+#include "../common/cli.hpp"
 #include "femdem/fem/results.hpp"
 #include "femdem/fem/scene.hpp"
 
-namespace {
-
-const char* kUsage = R"(usage: fem-run --scene SCENE.yaml --out FOLDER [--quiet]
-
-Runs a quasi-static plane-strain FEM scene (format: docs/fem-scene.md) and writes
-  FOLDER/results.h5     nodal displacement per increment, Gauss-point stress, strain
-                        invariants and law fields (HDF5)
-  FOLDER/results.xdmf   XDMF 3 time series for ParaView (cell averages of Gauss data)
-  FOLDER/history.csv    increment, time, newton_iterations, then <group>_fx, _fy
-                        (reaction) and <group>_ux, _uy (mean displacement) per loaded group
-Files are written under a .tmp name and renamed once the run has completed.
-Exit status: 0 on success, 1 on a scene or mesh error, 2 when the solver fails.
-)";
-
-}  // namespace
-
 int main(int argc, char** argv) {
-  std::string scene_file, out;
-  bool quiet = false;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    if (a == "--help" || a == "-h") {
-      std::cout << kUsage;
-      return 0;
-    } else if (a == "--scene" && i + 1 < argc) {
-      scene_file = argv[++i];
-    } else if (a == "--out" && i + 1 < argc) {
-      out = argv[++i];
-    } else if (a == "--quiet") {
-      quiet = true;
-    } else {
-      std::cerr << "fem-run: unknown argument '" << a << "'\n" << kUsage;
-      return 1;
-    }
-  }
-  if (scene_file.empty() || out.empty()) {
-    std::cerr << "fem-run: --scene and --out are required\n" << kUsage;
-    return 1;
-  }
+  femdem::cli::Arguments args(
+      "fem-run",
+      "Runs a quasi-static plane-strain FEM scene (format: docs/fem-scene.md) and writes\n"
+      "  OUT/results.h5     nodal displacement per increment, Gauss-point stress, strain\n"
+      "                     invariants and law fields (HDF5)\n"
+      "  OUT/results.xdmf   XDMF 3 time series for ParaView (cell averages of Gauss data)\n"
+      "  OUT/history.csv    increment, time, newton_iterations, then <group>_fx, _fy\n"
+      "                     (reaction) and <group>_ux, _uy (mean displacement) per loaded group\n"
+      "Files are written under a .tmp name and renamed once the run has completed. Progress\n"
+      "(increment, Newton iteration, residual, time left) goes to stderr.");
+  args.option("--scene", "scene.yaml", "the scene (required)");
+  args.option("--out", "folder", "output folder (required)");
+  args.logging_options();
+  args.parse(argc, argv);
+  const std::string scene_file = args.required("--scene"), out = args.required("--out");
+  femdem::cli::Progress progress("fem-run", args.log_level());
+
   using namespace femdem::fem;
   Scene scene;
   Mesh mesh;
@@ -54,7 +35,12 @@ int main(int argc, char** argv) {
     std::cerr << "fem-run: " << e.what() << "\n";
     return 1;
   }
-  if (scene.log_iterations && !quiet) scene.newton.log = &std::cout;
+  // The scene's own per-iteration log (newton: {log: true}) stays on stdout, as before.
+  if (scene.log_iterations && progress.enabled(femdem::cli::LogLevel::info))
+    scene.newton.log = &std::cout;
+  scene.newton.on_iteration = [&](const IterationReport& ir) {
+    progress.iteration(ir.iteration, ir.residual_norm, ir.reference_force);
+  };
   std::unique_ptr<StaticSolver> solver;
   try {
     solver = std::make_unique<StaticSolver>(mesh, scene.kinematics, scene.make_materials(),
@@ -63,29 +49,37 @@ int main(int argc, char** argv) {
     std::cerr << "fem-run: " << e.what() << "\n";
     return 1;
   }
-  if (!quiet)
-    std::cout << "fem-run: " << mesh.source << ": " << mesh.nodes.size() << " nodes, "
-              << mesh.elements.size() << " elements, " << mesh.point_count() << " Gauss points, "
-              << (scene.kinematics == Kinematics::large ? "large" : "small") << " strain, Newton "
-              << to_string(scene.newton.strategy) << "\n";
+  {
+    std::ostringstream line;
+    line << mesh.source << ": " << mesh.nodes.size() << " nodes, " << mesh.elements.size()
+         << " elements, " << mesh.point_count() << " Gauss points, "
+         << (scene.kinematics == Kinematics::large ? "large" : "small") << " strain, Newton "
+         << to_string(scene.newton.strategy);
+    progress.info(line.str());
+  }
+  int nominal = 0;
+  for (const auto& stage : scene.stages) nominal += stage.increments;
+  progress.set_total(nominal, "increment");
+  progress.set_points(static_cast<long long>(mesh.point_count()));
   ResultsWriter writer(out, *solver, scene.loaded_groups());
   int status = 0;
   try {
     for (const auto& stage : scene.stages) {
-      if (!quiet) std::cout << "stage '" << stage.name << "'\n";
+      progress.info("stage '" + stage.name + "'");
       solver->run_stage(stage, [&](const IncrementReport& r) {
         writer.write_increment(*solver, r, r.increment % scene.output_every == 0);
-        if (!quiet)
-          std::cout << "  increment " << r.increment << "  t = " << r.time << "  iterations "
-                    << r.iterations
-                    << (r.cuts ? "  (after " + std::to_string(r.cuts) + " cuts)" : "") << "\n";
+        std::ostringstream line;
+        line << "increment " << r.increment << "  t = " << r.time << "  iterations "
+             << r.iterations << (r.cuts ? "  (after " + std::to_string(r.cuts) + " cuts)" : "");
+        progress.step_done(r.increment, line.str());
       });
     }
   } catch (const std::exception& e) {
+    progress.finish();
     std::cerr << "fem-run: " << e.what() << "\n";
-    status = 2;
+    status = 1;
   }
   writer.finish();
-  if (status == 0 && !quiet) std::cout << "fem-run: wrote " << out << "\n";
+  if (status == 0) progress.info("wrote " + out);
   return status;
 }

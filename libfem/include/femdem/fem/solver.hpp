@@ -30,6 +30,8 @@ enum class SparseOrdering {
   eigen_metis  ///< Eigen::MetisOrdering<int> inside SparseLU (kept for comparison: far more fill)
 };
 
+struct IterationReport;
+
 struct NewtonOptions {
   NewtonStrategy strategy = NewtonStrategy::full;
   SparseOrdering ordering = SparseOrdering::metis;
@@ -44,6 +46,8 @@ struct NewtonOptions {
   int easy_iterations = 4;          ///< an increment with at most this many is easy
   double min_step_fraction = 1e-4;  ///< smallest dt relative to the nominal one
   std::ostream* log = nullptr;      ///< per-iteration report if set
+  /// Called after each Newton iteration (also the converged or the last one) with its report.
+  std::function<void(const IterationReport&)> on_iteration;
 };
 
 /// One Newton iteration: norms of the residual on free DOFs before the update, the energy
