@@ -1,6 +1,7 @@
 # The numbered examples (examples/): each runs and checks its own physics (exit 1 and a FAIL line
 # otherwise); the pass line is required too, so that a silent early exit cannot pass.
-if(NOT TARGET ex1_rev_study)
+# (examples/ is added after tests/: the targets are resolved when ctest files are generated.)
+if(NOT EXISTS ${PROJECT_SOURCE_DIR}/examples/CMakeLists.txt)
   return()
 endif()
 set(out ${CMAKE_CURRENT_BINARY_DIR})
