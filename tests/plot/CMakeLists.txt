@@ -66,3 +66,31 @@ add_test(NAME plot.make_rev_figures_check
                  ${work}/make-rev-figures/rev-fig3.png ${work}/make-rev-figures/rev-micro.png)
 set_tests_properties(plot.make_rev_figures_check PROPERTIES FIXTURES_REQUIRED plot_figures
                      LABELS plot PASS_REGULAR_EXPRESSION "PASS")
+
+# FEM plots (fem-plot-map, plot-newton) and the generic error-against-run-time plot
+# (check_fem_plots.py). fem-plot-map reads ex2's homogeneous block (examples/).
+set(check_fem ${FEMDEM_PLOT_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/check_fem_plots.py)
+if(TARGET fem-run)
+  add_test(NAME plot.fem_map_run COMMAND ex2_fem_run ${work}/ex2-map)
+  set_tests_properties(plot.fem_map_run PROPERTIES FIXTURES_SETUP plot_ex2 LABELS plot)
+  add_test(NAME plot.fem_map
+           COMMAND ${check_fem} map --tool ${FEMDEM_PLOT_BIN_DIR}/fem-plot-map
+                   --results ${work}/ex2-map/results.h5 --out ${work}/fem-map.png)
+  set_tests_properties(plot.fem_map PROPERTIES FIXTURES_REQUIRED plot_ex2 LABELS plot
+                       PASS_REGULAR_EXPRESSION "PASS")
+  add_test(NAME plot.newton
+           COMMAND ${check_fem} newton --tool ${FEMDEM_PLOT_BIN_DIR}/plot-newton
+                   --fem-run $<TARGET_FILE:fem-run>
+                   --scene ${PROJECT_SOURCE_DIR}/examples/fem/block_compression.yaml
+                   --work ${work}/newton)
+  set_tests_properties(plot.newton PROPERTIES LABELS plot PASS_REGULAR_EXPRESSION "PASS")
+endif()
+add_test(NAME plot.error_time
+         COMMAND ${check_fem} error --tool ${FEMDEM_PLOT_BIN_DIR}/plot-error-time
+                 --work ${work}/error-time)
+set_tests_properties(plot.error_time PROPERTIES LABELS plot PASS_REGULAR_EXPRESSION "PASS")
+foreach(tool fem-plot-map plot-newton plot-error-time)
+  add_test(NAME plot.usage.${tool}
+           COMMAND ${check} usage --tool ${FEMDEM_PLOT_BIN_DIR}/${tool})
+  set_tests_properties(plot.usage.${tool} PROPERTIES LABELS plot PASS_REGULAR_EXPRESSION "PASS")
+endforeach()

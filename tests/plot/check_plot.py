@@ -220,7 +220,10 @@ def cmd_usage(a):
         fail(f"{a.tool} --help: exit {p.returncode}")
     missing = "/nonexistent/missing-file"
     args = {"dem-draw": ["--rev", missing + ".h5", "--out", missing + ".png"],
-            "rev-plot-biaxial": ["--csv", missing + ".csv", "--out", missing + ".png"]}
+            "rev-plot-biaxial": ["--csv", missing + ".csv", "--out", missing + ".png"],
+            "fem-plot-map": ["--results", missing + ".h5", "--out", missing + ".png"],
+            "plot-newton": ["--log", missing + ".log", "--out", missing + ".png"],
+            "plot-error-time": ["--csv", missing + ".csv", "--out", missing + ".png"]}
     name = os.path.basename(a.tool)
     p = subprocess.run([a.tool] + args[name], capture_output=True, text=True)
     if p.returncode != 1 or not p.stderr.startswith(name + ":"):

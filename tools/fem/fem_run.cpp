@@ -22,8 +22,8 @@ int main(int argc, char** argv) {
   args.option("--out", "folder", "output folder (required)");
   args.logging_options();
   args.parse(argc, argv);
-  const std::string scene_file = args.required("--scene"), out = args.required("--out");
   femdem::cli::Progress progress("fem-run", args.log_level());
+  const std::string scene_file = args.required("--scene"), out = args.required("--out");
 
   using namespace femdem::fem;
   Scene scene;

@@ -18,7 +18,11 @@ endif()
 set(_femdem_plot_tools
     "dem-draw=dem_draw.py"
     "rev-plot-biaxial=rev_plot_biaxial.py"
-    "make-rev-figures=make_rev_figures.sh")
+    "make-rev-figures=make_rev_figures.sh"
+    "fem-plot-map=fem_plot_map.py"
+    "plot-newton=plot_newton.py"
+    "plot-error-time=plot_error_time.py"
+    "make-all-figures=make_all_figures.sh")
 set(FEMDEM_PLOT_TOOLS "")
 foreach(entry ${_femdem_plot_tools})
   string(REPLACE "=" ";" pair ${entry})

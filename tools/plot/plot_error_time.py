@@ -1,0 +1,111 @@
+#!/usr/bin/python3
+"""plot-error-time: error against run time of parameter studies (log-log).
+
+Reads CSV files with the columns study,parameter,value,error_metric,error,wall_s (one line a
+run; more columns are ignored) and draws error against wall-clock time, one series per
+(study, parameter), points labelled with the parameter value and joined in the order of the
+value (a run with error 0 is taken as the study's reference and named in the legend, not
+drawn); the error metric names the y axis (one metric per figure: --metric picks it when the
+files hold several). Prints one line per series: `series=.. points=.. best_error=.. at_wall_s=..`.
+Exit 0 success, 1 runtime failure (file, line and column named), 2 usage error.
+"""
+import argparse
+import csv
+import math
+import os
+import sys
+
+COLUMNS = ("study", "parameter", "value", "error_metric", "error", "wall_s")
+
+
+def read(paths):
+    rows = []
+    for path in paths:
+        with open(path, newline="") as f:
+            reader = csv.DictReader(f)
+            missing = [c for c in COLUMNS if c not in (reader.fieldnames or [])]
+            if missing:
+                raise RuntimeError(f"{path}: missing column(s) {', '.join(missing)} "
+                                   f"(expected {','.join(COLUMNS)})")
+            for n, r in enumerate(reader, start=2):
+                try:
+                    err, wall = float(r["error"]), float(r["wall_s"])
+                except ValueError:
+                    raise RuntimeError(f"{path}: line {n}: error and wall_s must be numbers")
+                if not (wall > 0 and err >= 0 and math.isfinite(err)):
+                    raise RuntimeError(f"{path}: line {n}: expected wall_s > 0 and a finite "
+                                       "error >= 0")
+                rows.append(dict(r, error=err, wall_s=wall))
+    if not rows:
+        raise RuntimeError("no data lines")
+    return rows
+
+
+def sort_key(v):
+    try:
+        return (0, float(v))
+    except ValueError:
+        return (1, v)
+
+
+def main(argv=None):
+    p = argparse.ArgumentParser(prog="plot-error-time", description=__doc__.split("\n")[0])
+    p.add_argument("--csv", action="append", required=True, help="study CSV (repeatable)")
+    p.add_argument("--out", required=True, help="PNG to write")
+    p.add_argument("--metric", help="error_metric to plot (default: the only one)")
+    p.add_argument("--title", default="Error against run time")
+    p.add_argument("--dpi", type=int, default=150)
+    a = p.parse_args(argv)
+    try:
+        import matplotlib
+
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+
+        rows = read(a.csv)
+        metrics = sorted({r["error_metric"] for r in rows})
+        metric = a.metric or (metrics[0] if len(metrics) == 1 else None)
+        if metric is None:
+            raise RuntimeError(f"several error metrics ({', '.join(metrics)}): pick one with "
+                               "--metric")
+        rows = [r for r in rows if r["error_metric"] == metric]
+        if not rows:
+            raise RuntimeError(f"no line with error_metric {metric} (have {', '.join(metrics)})")
+        series = {}
+        for r in rows:
+            series.setdefault((r["study"], r["parameter"]), []).append(r)
+        fig, ax = plt.subplots(figsize=(6.8, 4.8))
+        markers = "osD^v<>p*h"
+        for k, ((study, param), pts) in enumerate(sorted(series.items())):
+            pts.sort(key=lambda r: sort_key(r["value"]))
+            # An error of exactly 0 is the reference run of the study: no point on a log axis.
+            refs = [r["value"] for r in pts if r["error"] == 0]
+            shown = [r for r in pts if r["error"] > 0]
+            if not shown:
+                raise RuntimeError(f"series {study}: {param}: every error is 0")
+            label = f"{study}: {param}" + (f" (reference {', '.join(refs)})" if refs else "")
+            ax.loglog([r["wall_s"] for r in shown], [r["error"] for r in shown],
+                      "-" + markers[k % len(markers)], label=label)
+            for r in shown:
+                ax.annotate(r["value"], (r["wall_s"], r["error"]), fontsize=7,
+                            textcoords="offset points", xytext=(4, 3))
+            best = min(shown, key=lambda r: r["error"])
+            print(f"series={study}:{param} points={len(shown)} best_error={best['error']:.4g} "
+                  f"at_wall_s={best['wall_s']:.4g}")
+        ax.set_xlabel("run time (s, wall clock)")
+        ax.set_ylabel(f"error: {metric}")
+        ax.set_title(a.title, fontsize=10)
+        ax.grid(True, which="both", alpha=0.3)
+        ax.legend(fontsize=8)
+        fig.tight_layout()
+        tmp = a.out + ".tmp.png"
+        fig.savefig(tmp, dpi=a.dpi)
+        os.replace(tmp, a.out)
+    except (OSError, RuntimeError, ValueError) as e:
+        print(f"plot-error-time: {e}", file=sys.stderr)
+        return 1
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
