@@ -34,9 +34,11 @@ install(EXPORT femdemTargets NAMESPACE femdem:: DESTINATION ${FEMDEM_INSTALL_CMA
 
 # The command-line tools that exist in this build (a partial tree may lack some).
 set(_femdem_tools dem-pack dem-run dem-export dem-bench fem-run fem-bench femdem rev-paraview)
+# OPTIONAL: a tool that was not built (a build of selected targets, docs/getting-started.md) is
+# skipped; the libraries and headers are always required.
 foreach(tool ${_femdem_tools})
   if(TARGET ${tool})
-    install(TARGETS ${tool} RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+    install(TARGETS ${tool} RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR} OPTIONAL)
   endif()
 endforeach()
 
