@@ -10,4 +10,5 @@ add_test(NAME getting-started
          COMMAND ${FEMDEM_PLOT_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/follow_page.py
                  ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/work)
 set_tests_properties(getting-started PROPERTIES LABELS workflow TIMEOUT 1200 RUN_SERIAL TRUE
-                     PASS_REGULAR_EXPRESSION "PASS")
+                     FAIL_REGULAR_EXPRESSION "FAIL:"
+                     PASS_REGULAR_EXPRESSION "[0-9]+ blocks run, [0-9]+ skipped")
