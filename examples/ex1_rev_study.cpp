@@ -57,8 +57,10 @@ int main(int argc, char** argv) {
     cemented_last = m.cemented_fraction;
   });
   const RevMeasures end = measure(rev);
-  std::printf("initial q/s2 %.4f, peak q/s2 %.4f, final p/s2 %.4f\n", q_first, q_peak, end.pressure);
-  if (std::abs(q_first) > 0.05) ++failures, std::printf("FAIL: the prepared REV is not isotropic\n");
+  std::printf("initial q/s2 %.4f, peak q/s2 %.4f, final p/s2 %.4f\n", q_first, q_peak,
+              end.pressure);
+  if (std::abs(q_first) > 0.05)
+    ++failures, std::printf("FAIL: the prepared REV is not isotropic\n");
   if (!(q_peak > 0.3)) ++failures, std::printf("FAIL: q did not rise under compression\n");
   std::printf(failures ? "ex1: %d check(s) FAILED\n" : "ex1: all checks passed\n", failures);
   return failures ? 1 : 0;

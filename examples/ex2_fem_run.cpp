@@ -66,14 +66,15 @@ int main(int argc, char** argv) {
   const double sxx = -p, syy = (elastic.young * eps_yy + nu * (1 + nu) * sxx) / (1 - nu * nu);
   double worst = 0.0;
   for (std::size_t q = 0; q < solver.stresses().size(); ++q) {
-    const Mat2 s = cauchy_stress(solver.deformation_gradients()[q], solver.stresses()[q],
-                                 Kinematics::small);
+    const Mat2 s =
+        cauchy_stress(solver.deformation_gradients()[q], solver.stresses()[q], Kinematics::small);
     worst = std::max({worst, std::abs(s(0, 0) - sxx), std::abs(s(1, 1) - syy), std::abs(s(0, 1))});
   }
   const double reaction = solver.reaction("top").y(), expected = syy * spec.width;
   std::printf("sigma_yy exact %.6g; largest stress error at a Gauss point %.3g\n", syy, worst);
   std::printf("top reaction %.9g, exact %.9g\n", reaction, expected);
-  const bool ok = worst < 1e-8 * std::abs(syy) && std::abs(reaction - expected) < 1e-8 * std::abs(expected);
+  const bool ok =
+      worst < 1e-8 * std::abs(syy) && std::abs(reaction - expected) < 1e-8 * std::abs(expected);
   std::printf(ok ? "ex2: all checks passed (wrote %s)\n" : "ex2: checks FAILED\n", out);
   return ok ? 0 : 1;
 }

@@ -75,16 +75,16 @@ int main(int argc, char** argv) {
       worst_lateral = std::max(worst_lateral, std::abs(-s(0, 0) - sigma2) / sigma2);
     }
     const double q_over_s2 = (mean_axial - sigma2) / sigma2;
-    std::printf("increment %d  Newton %2d  eps11 %.4f  q/sigma2 %.4f  lateral error %.2e  "
-                "cemented %.3f\n",
-                r.increment, r.iterations, -solver.mean_displacement("top").y() / spec.height,
-                q_over_s2, worst_lateral, material->size() ? [&] {
-                  std::vector<double> c(material->size());
-                  material->output("cemented_fraction", c);
-                  double m = 0;
-                  for (double v : c) m += v / c.size();
-                  return m;
-                }() : 0.0);
+    // The law's Gauss-point outputs (also in fem-run's results.h5): intact cement bonds.
+    std::vector<double> cemented(material->size());
+    material->output("cemented_fraction", cemented);
+    double mean_cemented = 0.0;
+    for (double c : cemented) mean_cemented += c / cemented.size();
+    std::printf(
+        "increment %d  Newton %2d  eps11 %.4f  q/sigma2 %.4f  lateral error %.2e  "
+        "cemented %.3f\n",
+        r.increment, r.iterations, -solver.mean_displacement("top").y() / spec.height, q_over_s2,
+        worst_lateral, mean_cemented);
     // 6. Physics checks: lateral equilibrium with the follower pressure (Newton tolerance 2 %
     //    of the force scale, plus the REV noise), and an axial stress above the lateral one.
     if (worst_lateral > 0.1) ++failures, std::printf("  FAIL: lateral stress off sigma2\n");
@@ -92,7 +92,8 @@ int main(int argc, char** argv) {
     if (r.increment == 1) first_q = q_over_s2;
     last_q = q_over_s2;
   });
-  if (!(last_q > first_q)) ++failures, std::printf("FAIL: q/sigma2 fell from %.3f to %.3f\n", first_q, last_q);
+  if (!(last_q > first_q))
+    ++failures, std::printf("FAIL: q/sigma2 fell from %.3f to %.3f\n", first_q, last_q);
   std::printf(failures ? "ex4: %d check(s) FAILED\n" : "ex4: all checks passed\n", failures);
   return failures ? 1 : 0;
 }

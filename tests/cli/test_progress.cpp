@@ -63,7 +63,7 @@ TEST_CASE("one rewritten status line on a terminal", "[progress]") {
   }
   const std::string text = out.str();
   CHECK(text.rfind("\r\033[Krun: increment 0/10", 0) == 0);  // starts with a redraw
-  CHECK(text.back() == '\n');                                 // finish() ends the line
+  CHECK(text.back() == '\n');                                // finish() ends the line
 }
 
 TEST_CASE("time left: elapsed time scaled by the work left", "[progress]") {
@@ -91,7 +91,8 @@ TEST_CASE("a line stream hands over complete lines", "[progress]") {
   std::vector<std::string> lines;
   {
     femdem::cli::LineStream s([&](const std::string& line) { lines.push_back(line); });
-    s << "increment " << 3 << "  eps11 0.01\n" << "partial";
+    s << "increment " << 3 << "  eps11 0.01\n"
+      << "partial";
   }
   REQUIRE(lines.size() == 2);
   CHECK(lines[0] == "increment 3  eps11 0.01");

@@ -25,11 +25,16 @@ namespace femdem::cli {
 enum class LogLevel { error = 0, warn = 1, info = 2, debug = 3 };
 
 inline bool parse_log_level(const std::string& text, LogLevel& level) {
-  if (text == "error") level = LogLevel::error;
-  else if (text == "warn") level = LogLevel::warn;
-  else if (text == "info") level = LogLevel::info;
-  else if (text == "debug") level = LogLevel::debug;
-  else return false;
+  if (text == "error")
+    level = LogLevel::error;
+  else if (text == "warn")
+    level = LogLevel::warn;
+  else if (text == "info")
+    level = LogLevel::info;
+  else if (text == "debug")
+    level = LogLevel::debug;
+  else
+    return false;
   return true;
 }
 
@@ -38,9 +43,12 @@ inline std::string format_duration(double seconds) {
   if (!std::isfinite(seconds) || seconds < 0) return "?";
   char text[32];
   const long s = std::lround(seconds);
-  if (s < 60) std::snprintf(text, sizeof text, "%lds", s);
-  else if (s < 3600) std::snprintf(text, sizeof text, "%ldm%02lds", s / 60, s % 60);
-  else std::snprintf(text, sizeof text, "%ldh%02ldm", s / 3600, (s % 3600) / 60);
+  if (s < 60)
+    std::snprintf(text, sizeof text, "%lds", s);
+  else if (s < 3600)
+    std::snprintf(text, sizeof text, "%ldm%02lds", s / 60, s % 60);
+  else
+    std::snprintf(text, sizeof text, "%ldh%02ldm", s / 3600, (s % 3600) / 60);
   return text;
 }
 

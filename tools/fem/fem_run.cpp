@@ -71,8 +71,8 @@ int main(int argc, char** argv) {
       solver->run_stage(stage, [&](const IncrementReport& r) {
         writer.write_increment(*solver, r, r.increment % scene.output_every == 0);
         std::ostringstream line;
-        line << "increment " << r.increment << "  t = " << r.time << "  iterations "
-             << r.iterations << (r.cuts ? "  (after " + std::to_string(r.cuts) + " cuts)" : "");
+        line << "increment " << r.increment << "  t = " << r.time << "  iterations " << r.iterations
+             << (r.cuts ? "  (after " + std::to_string(r.cuts) + " cuts)" : "");
         progress.step_done(r.increment, line.str());
       });
     }

@@ -23,8 +23,9 @@ void top_help() {
 
 // The embedded scene as a file (load_biaxial_scene reads files; it has no relative paths).
 std::filesystem::path write_default_scene() {
-  const std::filesystem::path path = std::filesystem::temp_directory_path() /
-                                     ("femdem-default-scene-" + std::to_string(::getpid()) + ".yaml");
+  const std::filesystem::path path =
+      std::filesystem::temp_directory_path() /
+      ("femdem-default-scene-" + std::to_string(::getpid()) + ".yaml");
   std::ofstream out(path);
   out << kDefaultScene;
   if (!out) throw std::runtime_error(path.string() + ": cannot write the default scene");

@@ -37,7 +37,9 @@ struct Frame {
   std::vector<double> cell;            // 4 x 3: the cell's corners (0, h1, h1 + h2, h2)
 };
 
-double minimum_image(double d) { return d - std::round(d); }
+double minimum_image(double d) {
+  return d - std::round(d);
+}
 
 Frame make_frame(const RevState& s) {
   Frame f;
@@ -97,14 +99,16 @@ class H5File {
     const hid_t file_type = std::is_same_v<T, int> ? H5T_STD_I32LE : H5T_IEEE_F64LE;
     const hid_t set =
         H5Dcreate2(where, name.c_str(), file_type, space, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
-    if (set < 0 || (rows > 0 && H5Dwrite(set, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data.data()) < 0))
+    if (set < 0 ||
+        (rows > 0 && H5Dwrite(set, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data.data()) < 0))
       throw DemError(path_ + ": cannot write " + name);
     H5Dclose(set);
     H5Sclose(space);
   }
   void attribute(hid_t where, const std::string& name, double value) {
     const hid_t space = H5Screate(H5S_SCALAR);
-    const hid_t a = H5Acreate2(where, name.c_str(), H5T_IEEE_F64LE, space, H5P_DEFAULT, H5P_DEFAULT);
+    const hid_t a =
+        H5Acreate2(where, name.c_str(), H5T_IEEE_F64LE, space, H5P_DEFAULT, H5P_DEFAULT);
     H5Awrite(a, H5T_NATIVE_DOUBLE, &value);
     H5Aclose(a);
     H5Sclose(space);
@@ -121,12 +125,12 @@ std::string frame_group(std::size_t k) {
   return s.str();
 }
 
-std::string data_item(const std::string& h5, const std::string& path, std::size_t rows,
-                      int cols, bool integer) {
+std::string data_item(const std::string& h5, const std::string& path, std::size_t rows, int cols,
+                      bool integer) {
   std::ostringstream s;
   s << "<DataItem Dimensions=\"" << rows << (cols > 1 ? " " + std::to_string(cols) : "")
-    << "\" NumberType=\"" << (integer ? "Int" : "Float") << "\" Precision=\""
-    << (integer ? 4 : 8) << "\" Format=\"HDF\">" << h5 << ":" << path << "</DataItem>";
+    << "\" NumberType=\"" << (integer ? "Int" : "Float") << "\" Precision=\"" << (integer ? 4 : 8)
+    << "\" Format=\"HDF\">" << h5 << ":" << path << "</DataItem>";
   return s.str();
 }
 

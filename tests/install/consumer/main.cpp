@@ -36,7 +36,8 @@ int main() {
   spec.type = fem::ElementType::Q4;
   const fem::Mesh mesh = fem::make_rectangle_mesh(spec);
   const fem::LinearElasticParameters elastic{100.0, 0.25};
-  auto law = fem::with_strain_measure(fem::make_linear_elastic(elastic), fem::StrainMeasure::linear);
+  auto law =
+      fem::with_strain_measure(fem::make_linear_elastic(elastic), fem::StrainMeasure::linear);
   fem::StaticSolver solver(mesh, fem::Kinematics::small,
                            {{"domain", std::make_shared<fem::PointwiseMaterial>(law)}});
   fem::Stage stage;
