@@ -51,19 +51,21 @@ TEST_CASE("one rewritten status line on a terminal", "[progress]") {
   std::ostringstream out;
   {
     Progress p("run", LogLevel::info, out, /*interactive=*/1);
-    p.set_total(10, "increment");
+    p.set_total(10, "eps11");
     p.set_points(4);
     p.set_done(0);
+    p.step_done(0.5, "increment 7", 7);
     p.iteration(3, 2e-3, 1.0);
     const std::string status = p.status();
-    CHECK(status.find("increment 0/10") != std::string::npos);
+    CHECK(status.find("increment 7  eps11 0.5/10") != std::string::npos);
     CHECK(status.find("newton 3") != std::string::npos);
     CHECK(status.find("|R|/ref 2.00e-03") != std::string::npos);
     CHECK(status.find("gauss points evaluated 4") != std::string::npos);
   }
   const std::string text = out.str();
-  CHECK(text.rfind("\r\033[Krun: increment 0/10", 0) == 0);  // starts with a redraw
-  CHECK(text.back() == '\n');                                // finish() ends the line
+  CHECK(text.rfind("\r\033[Krun: eps11 0/10", 0) == 0);  // starts with a redraw
+  CHECK(text.find("run: increment 7  (elapsed 0s, left ~") != std::string::npos);
+  CHECK(text.back() == '\n');  // finish() ends the line
 }
 
 TEST_CASE("time left: elapsed time scaled by the work left", "[progress]") {

@@ -84,8 +84,9 @@ class Progress {
   }
   /// Work done after an increment, with its one-line summary: a permanent line at level info
   /// (with elapsed time and time left), the status line redrawn below it on a terminal.
-  void step_done(double done, const std::string& summary) {
+  void step_done(double done, const std::string& summary, int increment = -1) {
     done_ = done;
+    if (increment >= 0) increment_ = increment;
     iteration_ = -1;
     std::string timing = "elapsed " + format_duration(elapsed());
     if (total_ > 0 && done_ > 0 && done_ < total_)
@@ -126,6 +127,7 @@ class Progress {
   std::string status() const {
     std::ostringstream s;
     char number[64];
+    if (increment_ >= 0) s << "increment " << increment_ << "  ";
     if (total_ > 0) {
       std::snprintf(number, sizeof number, "%g/%g", done_, total_);
       s << unit_ << " " << number;
@@ -175,7 +177,7 @@ class Progress {
   Clock::time_point start_, last_draw_{};
   double total_ = 0.0, done_ = 0.0;
   std::string unit_;
-  int iteration_ = -1;
+  int iteration_ = -1, increment_ = -1;
   double relative_residual_ = 0.0;
   long long points_ = 0, points_done_ = 0;
   bool drawn_ = false;

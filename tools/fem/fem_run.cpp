@@ -59,9 +59,11 @@ int main(int argc, char** argv) {
          << to_string(scene.newton.strategy);
     progress.info(line.str());
   }
-  int nominal = 0;
-  for (const auto& stage : scene.stages) nominal += stage.increments;
-  progress.set_total(nominal, "increment");
+  // Work is measured in load time (it runs on from stage to stage): increments are cut and
+  // grown by the solver, so their count is no measure of the work left.
+  double duration = 0.0;
+  for (const auto& stage : scene.stages) duration += stage.duration;
+  progress.set_total(duration, "time");
   progress.set_points(static_cast<long long>(mesh.point_count()));
   ResultsWriter writer(out, *solver, scene.loaded_groups());
   int status = 0;
@@ -73,7 +75,7 @@ int main(int argc, char** argv) {
         std::ostringstream line;
         line << "increment " << r.increment << "  t = " << r.time << "  iterations " << r.iterations
              << (r.cuts ? "  (after " + std::to_string(r.cuts) + " cuts)" : "");
-        progress.step_done(r.increment, line.str());
+        progress.step_done(r.time, line.str(), r.increment);
       });
     }
   } catch (const std::exception& e) {

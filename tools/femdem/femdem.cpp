@@ -84,7 +84,9 @@ int main(int argc, char** argv) {
       if (t < 0 || t > 1024) args.usage_error("--threads must be in 0..1024");
       scene.threads = static_cast<int>(t);
     }
-    progress.set_total(scene.increments, "increment");
+    // Work is measured in axial strain: the solver cuts and grows the increments, so their
+    // count is no measure of the work left.
+    progress.set_total(scene.axial_strain, "eps11");
     // libfem integrates Q8 with 2 x 2 Gauss points: one REV each (docs/fem.md).
     progress.set_points(4LL * scene.nx * scene.ny);
     scene.newton.on_iteration = [&](const femdem::fem::IterationReport& ir) {
@@ -94,8 +96,9 @@ int main(int argc, char** argv) {
     // per-iteration lines (newton: {log: true}) are debug output, the rest is information.
     femdem::cli::LineStream log([&](const std::string& line) {
       int increment = 0;
-      if (std::sscanf(line.c_str(), "increment %d", &increment) == 1)
-        progress.step_done(increment, line);
+      double eps11 = 0.0;
+      if (std::sscanf(line.c_str(), "increment %d eps11 %lf", &increment, &eps11) == 2)
+        progress.step_done(eps11, line, increment);
       else if (!line.empty() && line[0] == ' ')
         progress.debug(line);
       else
