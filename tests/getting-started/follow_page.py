@@ -67,7 +67,7 @@ def main():
             print(f"skipped block ({reason}):\n{code}\n")
             continue
         run += 1
-        script.append(f"echo '--- step {run}'")
+        script.append(f'echo "--- step {run} (at $SECONDS s)"')
         script.append("set -x")
         script.append(code)
         script.append("set +x")
