@@ -92,15 +92,14 @@ int main(int argc, char** argv) {
     scene.newton.on_iteration = [&](const femdem::fem::IterationReport& ir) {
       progress.iteration(ir.iteration, ir.residual_norm, ir.reference_force);
     };
-    // run_biaxial logs to a stream: its increment lines feed the progress display, the scene's
-    // per-iteration lines (newton: {log: true}) are debug output, the rest is information.
+    // run_biaxial logs to a stream: its increment lines feed the progress display; the rest
+    // (set-up lines, and the per-iteration lines the scene asks for with log_iterations: true)
+    // are information. --log-level debug adds the progress display's own iteration lines.
     femdem::cli::LineStream log([&](const std::string& line) {
       int increment = 0;
       double eps11 = 0.0;
       if (std::sscanf(line.c_str(), "increment %d eps11 %lf", &increment, &eps11) == 2)
         progress.step_done(eps11, line, increment);
-      else if (!line.empty() && line[0] == ' ')
-        progress.debug(line);
       else
         progress.info(line);
     });
