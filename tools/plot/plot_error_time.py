@@ -92,6 +92,14 @@ def main(argv=None):
             best = min(shown, key=lambda r: r["error"])
             print(f"series={study}:{param} points={len(shown)} best_error={best['error']:.4g} "
                   f"at_wall_s={best['wall_s']:.4g}")
+        # Within one decade the default log labels (1.25x10^-1) are hard to read: plain numbers.
+        from matplotlib.ticker import FuncFormatter
+
+        plain = FuncFormatter(lambda v, _: f"{v:g}")
+        for axis, (lo, hi) in ((ax.xaxis, ax.get_xlim()), (ax.yaxis, ax.get_ylim())):
+            if hi < 10 * lo:
+                axis.set_major_formatter(plain)
+                axis.set_minor_formatter(plain)
         ax.set_xlabel("run time (s, wall clock)")
         ax.set_ylabel(f"error: {metric}")
         ax.set_title(a.title, fontsize=10)
