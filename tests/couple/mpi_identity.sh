@@ -6,8 +6,8 @@ mpirun=$1 femdem=$2 scene=$3 out=$4
 rm -rf "$out" && mkdir -p "$out"
 # CI runs as root; OpenMPI refuses that unless told. Oversubscribe: CI has 2 cores.
 export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 OMPI_MCA_rmaps_base_oversubscribe=1
-"$femdem" run --scene "$scene" --out "$out/one" --threads 1 > "$out/one.log"
-"$mpirun" -np 2 "$femdem" run --scene "$scene" --out "$out/two" --threads 1 > "$out/two.log"
+"$femdem" run --scene "$scene" --out "$out/one" --threads 1 > "$out/one.log" 2>&1
+"$mpirun" -np 2 "$femdem" run --scene "$scene" --out "$out/two" --threads 1 > "$out/two.log" 2>&1
 grep -q "MPI: 2 ranks" "$out/two.log"
 for run in one two; do cut -d, -f10 --complement "$out/$run/history.csv" > "$out/$run.csv"; done
 cmp "$out/one.csv" "$out/two.csv"
