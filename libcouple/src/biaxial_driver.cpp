@@ -13,6 +13,7 @@
 #include "femdem/dem/rev_io.hpp"
 #include "femdem/fem/element.hpp"
 #include "femdem/fem/mesh.hpp"
+#include "femdem/fem/results.hpp"
 
 namespace femdem::couple {
 
@@ -251,10 +252,18 @@ BiaxialSummary run_biaxial(const BiaxialScene& scene, const std::filesystem::pat
       summary.eps11_at_peak = eps11;
     }
   };
+  // The FEM fields of every increment for ParaView and Fig. 6 (deformed mesh, strain invariant):
+  // out/fields/results.h5 + results.xdmf (libfem's ResultsWriter, docs/formats.md).
+  std::unique_ptr<fem::ResultsWriter> fields;
+  if (placement.write_outputs)
+    fields = std::make_unique<fem::ResultsWriter>(out_dir / "fields", solver,
+                                                  std::vector<std::string>{"top", "bottom"});
   record(0, 0.0, 0, 0);
   solver.run_stage(stage, [&](const fem::IncrementReport& r) {
     record(r.increment, r.time, r.iterations, r.cuts);
+    if (fields) fields->write_increment(solver, r, true);
   });
+  if (fields) fields->finish();
 
   // 5. The final REVs of the Gauss points with the lowest and the highest cemented fraction
   //    (in the band / outside it: the points of Fig. 7), for pictures of a Gauss-point REV.

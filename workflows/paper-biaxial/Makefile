@@ -3,7 +3,8 @@
 #   make paper   8 x 16 Q8 (512 REVs of 400 grains), 10 % in 100 increments: hours
 # Data and figures land in out-quick/ and out-paper/ (fig5.png: macro q/sigma2 and eps_v against
 # eps11 with the single-REV dem-run curve; fig7.png: principal stresses of two Gauss points;
-# fig2-in-band.png, fig2-outside.png: the final REVs of those two points, with contact forces).
+# fig2-in-band.png, fig2-outside.png: the final REVs of those two points, with contact forces;
+# fig6.png: deformed mesh and strain-invariant map at eps11 = 3 %; fields/results.xdmf: ParaView).
 BUILD   ?= ../../build
 FEMDEM  ?= $(BUILD)/bin/femdem
 DEMRUN  ?= $(BUILD)/bin/dem-run
@@ -14,8 +15,8 @@ STRAIN_quick = 0.05
 STRAIN_paper = 0.1
 
 .PHONY: quick paper clean
-quick: out-quick/fig5.png out-quick/fig2-in-band.png
-paper: out-paper/fig5.png out-paper/fig2-in-band.png
+quick: out-quick/fig5.png out-quick/fig2-in-band.png out-quick/fig6.png
+paper: out-paper/fig5.png out-paper/fig2-in-band.png out-paper/fig6.png
 
 .PRECIOUS: out-%/history.csv out-%/rev-biaxial.csv
 out-%/history.csv: %.yaml $(FEMDEM)
@@ -34,6 +35,11 @@ out-%/fig2-in-band.png: out-%/history.csv
 	$(DEMDRAW) --rev out-$*/rev-in-band.h5 --out $@ --title "REV in the band (end of the run)"
 	$(DEMDRAW) --rev out-$*/rev-outside.h5 --out out-$*/fig2-outside.png \
 	  --title "REV outside the band (end of the run)"
+
+# Fig. 6: deformed mesh coloured by sqrt(J2) of the strain deviator at eps11 = 3 %.
+out-%/fig6.png: out-%/history.csv
+	$(BUILD)/bin/fem-plot-map --results out-$*/fields/results.h5 --out $@ --eps11 0.03 \
+	  --scale 5 --title "FEMxDEM, eps11 = 3 %: deformed mesh (x5), sqrt(J2) of the strain deviator"
 
 clean:
 	rm -rf out-quick out-paper
