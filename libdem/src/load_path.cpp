@@ -19,8 +19,8 @@ double path_strain(const Rev& rev, PathKind kind) {
   return kind == PathKind::kShear ? f(1, 0) : 1.0 - f(0, 0);
 }
 
-void run_path(Rev& rev, PathKind kind, const PathOptions& options,
-              const std::function<void(const Rev&)>& observe) {
+PathReport run_path(Rev& rev, PathKind kind, const PathOptions& options,
+                    const std::function<void(const Rev&)>& observe) {
   if (!(options.rate > 0.0)) throw DemError("loading path: the rate must be positive");
   CellControl control = kind == PathKind::kBiaxial ? CellControl::biaxial(options.rate, 1.0)
                         : kind == PathKind::kIsotropic
@@ -31,6 +31,9 @@ void run_path(Rev& rev, PathKind kind, const PathOptions& options,
   const std::uint64_t correct_every = 50;
   if (observe) observe(rev);
   double next_output = path_strain(rev, kind) + options.output_every;
+  PathReport report;
+  double deviation_sum = 0.0;
+  std::uint64_t samples = 0;
   while (path_strain(rev, kind) < options.final_strain - 0.5 * step_strain) {
     const Eigen::Matrix2d f = deformation_gradient(rev.state());
     // d(1 - F11)/dt = -L11 F11 = rate  =>  L11 = -rate / F11.
@@ -40,11 +43,22 @@ void run_path(Rev& rev, PathKind kind, const PathOptions& options,
     const auto steps =
         std::clamp<std::uint64_t>(static_cast<std::uint64_t>(std::llround(left)), 1, correct_every);
     rev.advance(control, steps);
+    const Eigen::Matrix2d& sigma = rev.contact_stress();
+    const double measured[3] = {sigma(0, 0), sigma(1, 1), 0.5 * (sigma(0, 1) + sigma(1, 0))};
+    double deviation = 0.0;
+    for (int c = 0; c < 3; ++c)
+      if (control.mode[c] == ControlMode::kStress)
+        deviation = std::max(deviation, std::abs(measured[c] - control.target_stress[c]));
+    deviation_sum += deviation;
+    ++samples;
+    report.max_stress_deviation = std::max(report.max_stress_deviation, deviation);
     if (path_strain(rev, kind) >= next_output - 0.5 * step_strain) {
       if (observe) observe(rev);
       next_output += options.output_every;
     }
   }
+  if (samples > 0) report.stress_control_error = deviation_sum / static_cast<double>(samples);
+  return report;
 }
 
 void run_deformation_path(Rev& rev, const std::vector<Eigen::Matrix2d>& points, double rate,

@@ -13,6 +13,14 @@ namespace femdem::dem {
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
+// Largest gain of the stress servo's instantaneous loop through the viscous contact forces
+// (see Rev::servo_velocity_gradient); below 1 it is stable, one half leaves a margin.
+constexpr double kMaxViscousLoopGain = 0.5;
+// Deepest overlap the contact law is trusted with, as a fraction of the pair's radius sum (half
+// a radius between equal disks). The linear law assumes small overlaps; beyond this a disk is
+// deep inside its neighbour, the minimum-image cutoff may miss partners and the "stress" is
+// meaningless, so the run stops with a diagnosis instead of continuing silently.
+constexpr double kMaxOverlapFraction = 0.25;
 
 // Cayley map (I - dt L/2)^-1 (I + dt L/2): second order, and exactly orthogonal for a spin.
 Eigen::Matrix2d cayley_step(const Eigen::Matrix2d& velocity_gradient, double dt) {
@@ -187,10 +195,11 @@ void Rev::contact_loop() {
   const detail::ContactConstants constants(state_.material, dt);
 
   double s00 = 0, s01 = 0, s10 = 0, s11 = 0;
-  double branch_sum = 0, friction_loss = 0, damping_loss = 0, breakage = 0;
+  double branch_sum = 0, damping_branch_sum = 0, friction_loss = 0, damping_loss = 0, breakage = 0;
   std::uint64_t broken_sliding = 0, broken_opening = 0;
 
   std::size_t touching = 0;
+  double overlap_excess = -1.0;  // max over contacts of overlap - kMaxOverlapFraction * rsum
   for (std::size_t k = 0; k < pairs; ++k) {
     const std::uint32_t i = first[k], j = second[k];
     const double dsx = detail::minimum_image(sx[j] - sx[i]);
@@ -209,6 +218,7 @@ void Rev::contact_loop() {
       continue;
     }
     const double dist = std::sqrt(d2);
+    overlap_excess = std::max(overlap_excess, (rsum - dist) - kMaxOverlapFraction * rsum);
     const double inv_dist = 1.0 / dist;
     const double nx = lx * inv_dist, ny = ly * inv_dist;
     // Velocity of the contact point of j relative to that of i (affine part L l included).
@@ -235,6 +245,7 @@ void Rev::contact_loop() {
     s10 += fyk * lx;
     s11 += fyk * ly;
     branch_sum += d2;
+    damping_branch_sum += damping[k] * d2;
     if constexpr (kTrackEnergy) {
       friction_loss += c.friction_loss;
       breakage += c.breakage_energy;
@@ -245,12 +256,30 @@ void Rev::contact_loop() {
   const double inv_area = 1.0 / std::abs(state_.h.determinant());
   contact_stress_ << -s00 * inv_area, -s01 * inv_area, -s10 * inv_area, -s11 * inv_area;
   branch_stiffness_sum_ = constants.normal_stiffness * branch_sum;
+  branch_damping_sum_ = damping_branch_sum;
   touching_ = touching;
   state_.energy.friction_dissipated += friction_loss;
   state_.energy.damping_dissipated += damping_loss;
   state_.energy.breakage_released += breakage;
   state_.broken_by_sliding += broken_sliding;
   state_.broken_by_opening += broken_opening;
+  if (overlap_excess > 0.0) refuse_deep_overlap();
+}
+
+void Rev::refuse_deep_overlap() const {
+  double worst = 0.0;
+  for (std::size_t k = 0; k < state_.pair_first.size(); ++k) {
+    const std::uint32_t i = state_.pair_first[k], j = state_.pair_second[k];
+    const double rsum = state_.radius[i] + state_.radius[j];
+    worst = std::max(worst, (rsum - branch(i, j).norm()) / rsum);
+  }
+  std::ostringstream msg;
+  msg << "REV contact overlap reached " << worst
+      << " of the sum of the radii at step " << state_.steps << " (limit " << kMaxOverlapFraction
+      << "): the disks interpenetrate too deeply for the linear contact law; the contacts are too "
+         "soft for the stress reached (raise kappa = kn/sigma2) or the imposed compression is "
+         "more than the packing can take (lower the imposed strain)";
+  throw DemError(msg.str());
 }
 
 void Rev::rebuild_neighbour_list() {
@@ -276,8 +305,19 @@ Eigen::Matrix2d Rev::servo_velocity_gradient(const CellControl& control) {
   const double area = cell_area();
   const double modulus = std::max(0.375 * branch_stiffness_sum_ / area, 1e-3);
   const double wave_period = std::sqrt(total_mass_ / modulus);
-  const double tau = control.servo_periods * wave_period;
-  const double proportional = 1.0 / (modulus * tau);
+  double tau = control.servo_periods * wave_period;
+  double proportional = 1.0 / (modulus * tau);
+  // The viscous contact forces answer the cell's rate at once (sigma_damping ~ -eta L, eta the
+  // viscous analogue of the modulus), and the servo sees that answer one step later: through
+  // them alone L_next = -Kp eta L, which flips sign every step and grows once Kp eta > 1. That
+  // happened in small or soft REVs (20-100 grains, tau ~ the contact damping time): the cell
+  // rattled, pumped energy into the grains and the energy ledger broke by 10-50 %. The gain is
+  // capped so that this loop stays at or below one half (then tau is the effective one).
+  const double viscous_modulus = 0.375 * branch_damping_sum_ / area;
+  if (proportional * viscous_modulus > kMaxViscousLoopGain) {
+    proportional = kMaxViscousLoopGain / viscous_modulus;
+    tau = 1.0 / (modulus * proportional);
+  }
   const double integral_gain = proportional / (2.0 * tau);
   const double dt = state_.time_step;
   const Eigen::Matrix2d& sigma = contact_stress_;

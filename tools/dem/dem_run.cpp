@@ -129,6 +129,9 @@ int main(int argc, char** argv) {
       args.usage_error("--time-step-scale must be in (0, 2]");
     initial.time_step *= dt_scale;
     Rev rev(initial);
+    // The kinetic energy synchronized to the positions depends on the time step (v + dt F/2m):
+    // a scaled step moves the ledger's origin, so the ledger restarts here.
+    if (dt_scale != 1.0) rev.reset_energy_ledger();
     const std::string path_name = args.get("--path");
     const double strain = args.number("--strain");
     const double inertial = args.number("--inertial-number");
@@ -152,7 +155,16 @@ int main(int argc, char** argv) {
       options.final_strain = strain;
       options.output_every = every;
       options.servo_periods = args.number("--servo-periods");
-      run_path(rev, path_kind(path_name), options, observe);
+      const PathReport report = run_path(rev, path_kind(path_name), options, observe);
+      std::printf("stress_control_error=%.4g\nmax_stress_deviation=%.4g\n",
+                  report.stress_control_error, report.max_stress_deviation);
+      if (report.stress_control_error > kStressControlWarning)
+        std::cerr << "dem-run: warning: the stress-controlled components missed their target by "
+                  << report.stress_control_error << " sigma2 on average (more than "
+                  << kStressControlWarning
+                  << "): the loading is too fast for this REV to stay at the requested stress "
+                     "(inertial number x cell size not << 1, or a sudden collapse); lower "
+                     "--inertial-number or use a smaller REV\n";
     } else {
       run_deformation_path(rev, load_f_path(path_name), inertial, every, observe);
     }

@@ -73,6 +73,7 @@ class Rev {
   void refresh_pair_damping();
   void maybe_reduce_lattice();
   double contact_energy(bool with_cohesion) const;
+  [[noreturn]] void refuse_deep_overlap() const;
 
   RevState state_;
   Eigen::VectorXd force_x_, force_y_, torque_;
@@ -82,6 +83,7 @@ class Rev {
   double motion_bound_ = 0.0;  // upper bound of any grain's displacement since the build
   Eigen::Matrix2d contact_stress_ = Eigen::Matrix2d::Zero();
   double branch_stiffness_sum_ = 0.0;  // sum of kn |l|^2 over touching contacts (servo gain)
+  double branch_damping_sum_ = 0.0;    // sum of c |l|^2 over touching contacts (servo gain cap)
   std::size_t touching_ = 0;
   double max_radius_ = 0.0;
   double total_mass_ = 0.0;

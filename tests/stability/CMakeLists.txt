@@ -1,0 +1,12 @@
+# Stability on stiff and extreme cases (issue 6): unit tests that pin each libdem fix, and the
+# quick stability suite (workflows/stability) run on the tools of this build.
+add_executable(stability-tests test_servo_stability.cpp)
+target_link_libraries(stability-tests PRIVATE femdem::dem femdem_catch_main)
+catch_discover_tests(stability-tests TEST_PREFIX "stability/" PROPERTIES LABELS "unit")
+
+find_program(FEMDEM_MAKE make REQUIRED)
+add_test(NAME workflow/stability-quick
+  COMMAND ${FEMDEM_MAKE} -C ${PROJECT_SOURCE_DIR}/workflows/stability quick
+          BUILD=${CMAKE_BINARY_DIR} OUT_QUICK=${CMAKE_BINARY_DIR}/workflow-out/stability-quick)
+set_tests_properties(workflow/stability-quick PROPERTIES LABELS "workflow" TIMEOUT 900
+  RUN_SERIAL TRUE PASS_REGULAR_EXPRESSION "cases completed or refused as expected")
