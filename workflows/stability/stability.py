@@ -116,7 +116,7 @@ def run_scene(bin_dir, out, case):
            else [f"{bin_dir}/femdem", "run", "--scene", path, "--out", run_dir, "--threads", "1"])
     start = time.perf_counter()
     p = subprocess.run(cmd, capture_output=True, text=True)
-    result = dict(returncode=p.returncode, stderr=p.stderr + p.stdout if p.returncode else p.stderr,
+    result = dict(returncode=p.returncode, stderr=p.stderr,
                   wall_s=time.perf_counter() - start, stage=os.path.basename(cmd[0]))
     history = os.path.join(run_dir, "history.csv")
     if os.path.exists(history):

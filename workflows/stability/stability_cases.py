@@ -156,7 +156,13 @@ CASES = [
     dict(case="fem_distorted_0.6_inverted", kind="fem", geo=distorted_geo(0.6),
          scene=_fem_biaxial({"law": "linear_elastic", "young": 500, "poisson": 0.3}, None),
          expect="refused"),
-    # FEMxDEM with an REV too small for its periodic cell.
+    # FEMxDEM: an REV too small for its periodic cell is refused by libdem; a 20-grain REV is
+    # accepted, but Newton cannot follow its noisy response past 0.8 % (libcouple's message).
+    dict(case="femdem_rev_10_grains", kind="femdem",
+         scene={"geometry": {"width": 0.05, "height": 0.1, "nx": 1, "ny": 1},
+                "rev": {"config": {"n_grains": 10, "seed": 1}},
+                "loading": {"axial_strain": 0.01, "increments": 2}, "threads": 1},
+         expect="refused"),
     dict(case="femdem_rev_20_grains", kind="femdem",
          scene={"geometry": {"width": 0.05, "height": 0.1, "nx": 1, "ny": 1},
                 "rev": {"config": {"n_grains": 20, "seed": 1}},

@@ -17,6 +17,6 @@ all: full
 full:
 	$(PYTHON) studies.py --bin $(BIN) --out $(OUT) --table full --jobs $(JOBS) $(if $(ONLY),--only $(ONLY))
 quick:
-	$(PYTHON) studies.py --bin $(BIN) --out $(OUT_QUICK) --table quick --jobs $(JOBS) $(if $(ONLY),--only $(ONLY))
+	$(PYTHON) studies.py --bin $(BIN) --out $(OUT_QUICK) --table quick --jobs $(JOBS) --timeout 120 $(if $(ONLY),--only $(ONLY))
 clean:
 	rm -rf out out-quick

@@ -117,7 +117,7 @@ def rev_config(setting, seed):
     return config
 
 
-def run_rev(bin_dir, out, study, value, seed):
+def run_rev(bin_dir, out, study, value, seed, timeout):
     setting = rev_setting(study, value)
     h5 = pack(bin_dir, out, rev_config(setting, seed))
     csv_path = os.path.join(out, study["study"], f"{label_of(value)}-s{seed}.csv")
@@ -128,7 +128,10 @@ def run_rev(bin_dir, out, study, value, seed):
     if "servo_periods" in setting:
         cmd += ["--servo-periods", str(setting["servo_periods"])]
     start = time.perf_counter()
-    p = subprocess.run(cmd, capture_output=True, text=True)
+    try:
+        p = subprocess.run(cmd, capture_output=True, text=True, timeout=timeout)
+    except subprocess.TimeoutExpired:
+        return dict(status="failed", message=f"timed out after {timeout:g} s", wall_s=timeout)
     wall = time.perf_counter() - start
     if p.returncode != 0:
         return dict(status="failed", message=last_line(p.stderr), wall_s=wall)
@@ -155,13 +158,18 @@ def rev_errors(runs, ref_runs):
 
 # ---------------------------------------------------------------------------------------------
 # FEMxDEM (femdem run) and FEM (fem-run) runs on a scene made from the base scene.
-def run_scene(bin_dir, out, study, value):
-    kind = study["kind"]
-    scene = copy.deepcopy(study_table.BASE_FEMDEM if kind == "femdem" else study_table.BASE_FEM)
+def build_scene(study, value):
+    scene = copy.deepcopy(study_table.BASE_FEMDEM if study["kind"] == "femdem" else study_table.BASE_FEM)
     for k, v in study.get("base", {}).items():
         set_key(scene, k, v)
     assign(scene, study["parameter"], value)
-    folder = os.path.join(out, study["study"], label_of(value).replace("/", "-"))
+    return scene
+
+
+def run_scene(bin_dir, out, study, value, timeout):
+    kind = study["kind"]
+    scene = build_scene(study, value)
+    folder = os.path.join(out, study["study"], label_of(value).replace("/", "-").replace(" ", ""))
     os.makedirs(folder, exist_ok=True)
     scene_path = os.path.join(folder, "scene.yaml")
     with open(scene_path, "w") as f:
@@ -171,7 +179,10 @@ def run_scene(bin_dir, out, study, value):
            if kind == "femdem" else [f"{bin_dir}/fem-run", "--scene", scene_path, "--out", run_dir,
                                       "--quiet"])
     start = time.perf_counter()
-    p = subprocess.run(cmd, capture_output=True, text=True)
+    try:
+        p = subprocess.run(cmd, capture_output=True, text=True, timeout=timeout)
+    except subprocess.TimeoutExpired:
+        return dict(status="failed", message=f"timed out after {timeout:g} s", wall_s=timeout)
     wall = time.perf_counter() - start
     history = os.path.join(run_dir, "history.csv")
     if not os.path.exists(history):
@@ -221,6 +232,7 @@ def main():
     ap.add_argument("--table", choices=["quick", "full"], default="quick")
     ap.add_argument("--only", nargs="*", help="run only these studies")
     ap.add_argument("--jobs", type=int, default=2)
+    ap.add_argument("--timeout", type=float, default=1800, help="seconds per run before it counts as failed")
     a = ap.parse_args()
     table = study_table.QUICK if a.table == "quick" else study_table.FULL
     if a.only:
@@ -239,23 +251,33 @@ def main():
     with cf.ThreadPoolExecutor(a.jobs) as pool:
         list(pool.map(lambda c: pack(a.bin, a.out, c), configs.values()))
 
-    jobs = []
+    # Every (study, value, seed); identical runs (the default setting appears in several
+    # studies) are run once and shared.
+    jobs, unique = [], {}
     for s in active:
         for v in s["values"]:
             for seed in (s["seeds"] if s["kind"] == "rev" else [None]):
-                jobs.append((s, v, seed))
+                if s["kind"] == "rev":
+                    setting = rev_setting(s, v)
+                    same = key_of(["rev", rev_config(setting, seed),
+                                   {k: setting.get(k) for k in sorted(REV_RUN_OPTIONS | {"dt_fraction"})}])
+                else:
+                    same = key_of([s["kind"], build_scene(s, v)])
+                jobs.append((s, v, seed, same))
+                unique.setdefault(same, (s, v, seed))
     # Longest first (femdem), so the pool is not left with one long run at the end.
-    jobs.sort(key=lambda j: {"femdem": 0, "fem": 1, "rev": 2}[j[0]["kind"]])
-    def work(job):
-        s, v, seed = job
-        return (run_rev(a.bin, a.out, s, v, seed) if s["kind"] == "rev"
-                else run_scene(a.bin, a.out, s, v))
+    order = sorted(unique, key=lambda k: {"femdem": 0, "fem": 1, "rev": 2}[unique[k][0]["kind"]])
+    def work(key):
+        s, v, seed = unique[key]
+        return (run_rev(a.bin, a.out, s, v, seed, a.timeout) if s["kind"] == "rev"
+                else run_scene(a.bin, a.out, s, v, a.timeout))
     start = time.perf_counter()
     with cf.ThreadPoolExecutor(a.jobs) as pool:
-        results = list(pool.map(work, jobs))
+        done = dict(zip(order, pool.map(work, order)))
     total_wall = time.perf_counter() - start
+    results = [done[j[3]] for j in jobs]
     by_setting = {}
-    for (s, v, seed), r in zip(jobs, results):
+    for (s, v, seed, _), r in zip(jobs, results):
         by_setting.setdefault((s["study"], key_of(v)), []).append(r)
 
     rows = []
@@ -310,7 +332,7 @@ def write_summary(a, table, rows, total_wall):
             pass
         f.write(f"Machine: {os.uname().nodename}, {os.cpu_count()} cores ({cpu}), shared; "
                 f"{a.jobs} runs at a time, one thread each; {total_wall:.0f} s of runs in all. "
-                "Wall times are per run.\n\n")
+                "Wall times are per run; a setting shared by several studies is run once.\n\n")
         for s in table:
             f.write(f"## {s['study']} ({s['kind']}: {parameter_label(s['parameter'])})\n\n")
             if not s.get("enabled", True):

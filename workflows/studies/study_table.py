@@ -20,7 +20,8 @@ setting enabled to True once `femdem run` scenes have the key (another branch).
 """
 
 # The small FEMxDEM biaxial scene of the studies (the quick paper case, shrunk so that one run
-# takes seconds): 1 x 2 Q8 = 8 REVs of 60 grains, 2 % axial strain.
+# takes tens of seconds): 1 x 2 Q8 = 8 REVs of 60 grains, 2 % axial strain, the lower element
+# weakened (p* = 0.5) so that the response is not homogeneous. QUICK_FEMDEM shrinks it further.
 BASE_FEMDEM = {
     "geometry": {"width": 0.05, "height": 0.1, "nx": 1, "ny": 2},
     "rev": {"config": {"n_grains": 60, "seed": 5}},
@@ -33,8 +34,10 @@ BASE_FEMDEM = {
                        "per_deform_step": 0.3},
     },
     "newton": {"strategy": "full", "residual_tolerance": 2.0e-2, "max_iterations": 30},
+    "imperfection": {"cells": [[0, 0]], "p_star": 0.5},
     "threads": 1,
 }
+QUICK_FEMDEM = {"rev.config.n_grains": 40, "loading.axial_strain": 0.01, "loading.increments": 4}
 
 # workflows/fem-softening/biaxial_8x16.yaml with the mesh and the increments as parameters.
 def _dp(cohesion):
@@ -80,12 +83,17 @@ QUICK = [
          values=[50, 100, 200], reference=200, seeds=[1, 2, 3],
          base=dict(strain=0.04, inertial_number=2e-3)),
     dict(study="tangent_newton", kind="femdem", parameter=_TANGENT_NEWTON,
-         values=[["elastic", "full"], ["elastic", "modified"], ["perturbation", "full"]],
-         reference=["elastic", "full"]),
+         values=[["elastic", "full"], ["elastic", "modified"], ["elastic", "initial"]],
+         reference=["elastic", "full"], base=QUICK_FEMDEM),
     dict(study="relaxation_steps", kind="femdem", parameter="law.relaxation.per_deform_step",
-         values=[0.1, 0.3, 1.0], reference=1.0),
+         values=[0.1, 0.3, 1.0], reference=1.0, base=QUICK_FEMDEM),
     dict(study="load_increments", kind="femdem", parameter="loading.increments",
-         values=[4, 8, 16], reference=16),
+         values=[2, 4, 8], reference=8, base=QUICK_FEMDEM),
+    dict(study="relaxation_tolerance", kind="femdem",
+         parameter=["law.relaxation.unbalanced_tolerance", "law.relaxation.kinetic_tolerance"],
+         values=[[3e-2, 1e-4], [1e-2, 1e-4], [0, 0]], reference=[0, 0],
+         base=dict(QUICK_FEMDEM, **{"law.relaxation.max_steps": 600,
+                                    "law.relaxation.per_deform_step": 0})),
     dict(study="mesh_size", kind="fem", parameter=_MESH_KEYS,
          values=[_mesh(2, 4), _mesh(4, 8), _mesh(8, 16)], reference=_mesh(8, 16),
          base={"stages.1.increments": 40}),
