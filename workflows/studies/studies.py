@@ -2,7 +2,8 @@
 """Error against run time of the numerical settings (issue 6): runs the sweeps of study_table.py
 and writes, in --out,
   error_vs_time.csv  one line per (study, setting, error metric): study, kind, parameter, value,
-                     error_metric, error, wall_s, status, message, seeds, seed_scatter, reference
+                     error_metric, error, wall_s, cpu_s, status, message, seeds, seed_scatter,
+                     reference
   summary.md         one table per study
   pareto.png         log-log error against wall time per run, Pareto front of each study
 
@@ -73,6 +74,35 @@ def last_line(text):
     return lines[-1][:300] if lines else ""
 
 
+class Finished:
+    """A finished child process: exit status, output, and its own wall and CPU time."""
+    def __init__(self, returncode, stdout, stderr, wall_s, cpu_s):
+        self.returncode, self.stdout, self.stderr = returncode, stdout, stderr
+        self.wall_s, self.cpu_s = wall_s, cpu_s
+
+
+def timed_run(cmd, timeout):
+    """Runs cmd; returns a Finished, or None after `timeout` seconds (the child is killed).
+    The CPU time (user + system, from wait4) is the child's alone: on a shared machine it is a
+    steadier measure of a run's cost than the wall time."""
+    import tempfile
+    import threading
+    with tempfile.TemporaryFile("w+") as out, tempfile.TemporaryFile("w+") as err:
+        start = time.perf_counter()
+        proc = subprocess.Popen(cmd, stdout=out, stderr=err, text=True)
+        timer = threading.Timer(timeout, proc.kill)
+        timer.start()
+        _, status, usage = os.wait4(proc.pid, 0)
+        timer.cancel()
+        proc.returncode = os.waitstatus_to_exitcode(status)
+        wall = time.perf_counter() - start
+        if wall >= timeout:
+            return None
+        out.seek(0)
+        err.seek(0)
+        return Finished(proc.returncode, out.read(), err.read(), wall, usage.ru_utime + usage.ru_stime)
+
+
 def relative_l2(x, y, x_ref, y_ref):
     top = min(x[-1], x_ref[-1])
     if not top > 0:
@@ -127,16 +157,14 @@ def run_rev(bin_dir, out, study, value, seed, timeout):
            "--time-step-scale", str(setting["dt_fraction"] / DT_PREPARATION), "--csv", csv_path]
     if "servo_periods" in setting:
         cmd += ["--servo-periods", str(setting["servo_periods"])]
-    start = time.perf_counter()
-    try:
-        p = subprocess.run(cmd, capture_output=True, text=True, timeout=timeout)
-    except subprocess.TimeoutExpired:
-        return dict(status="failed", message=f"timed out after {timeout:g} s", wall_s=timeout)
-    wall = time.perf_counter() - start
+    p = timed_run(cmd, timeout)
+    if p is None:
+        return dict(status="failed", message=f"timed out after {timeout:g} s", wall_s=timeout, cpu_s=timeout)
+    wall, cpu = p.wall_s, p.cpu_s
     if p.returncode != 0:
-        return dict(status="failed", message=last_line(p.stderr), wall_s=wall)
+        return dict(status="failed", message=last_line(p.stderr), wall_s=wall, cpu_s=cpu)
     d = np.genfromtxt(csv_path, delimiter=",", names=True)
-    return dict(status="completed", message="", wall_s=wall, eps11=d["eps11"], q=d["q_over_s2"],
+    return dict(status="completed", message="", wall_s=wall, cpu_s=cpu, eps11=d["eps11"], q=d["q_over_s2"],
                 epsv=d["epsv"], peak=float(d["q_over_s2"].max()))
 
 
@@ -178,16 +206,14 @@ def run_scene(bin_dir, out, study, value, timeout):
     cmd = ([f"{bin_dir}/femdem", "run", "--scene", scene_path, "--out", run_dir, "--threads", "1"]
            if kind == "femdem" else [f"{bin_dir}/fem-run", "--scene", scene_path, "--out", run_dir,
                                       "--quiet"])
-    start = time.perf_counter()
-    try:
-        p = subprocess.run(cmd, capture_output=True, text=True, timeout=timeout)
-    except subprocess.TimeoutExpired:
-        return dict(status="failed", message=f"timed out after {timeout:g} s", wall_s=timeout)
-    wall = time.perf_counter() - start
+    p = timed_run(cmd, timeout)
+    if p is None:
+        return dict(status="failed", message=f"timed out after {timeout:g} s", wall_s=timeout, cpu_s=timeout)
+    wall, cpu = p.wall_s, p.cpu_s
     history = os.path.join(run_dir, "history.csv")
     if not os.path.exists(history):
         return dict(status="failed", message=last_line(p.stderr) or f"exit {p.returncode}",
-                    wall_s=wall)
+                    wall_s=wall, cpu_s=cpu)
     d = np.genfromtxt(history, delimiter=",", names=True)
     d = np.atleast_1d(d)
     if kind == "femdem":
@@ -203,7 +229,7 @@ def run_scene(bin_dir, out, study, value, timeout):
         reaction = -d["top_fy"][compress] / width
         q, epsv = None, None
     reached = float(x[-1]) if len(x) else 0.0
-    result = dict(wall_s=wall, x=x, reaction=reaction, q=q, epsv=epsv, reached=reached,
+    result = dict(wall_s=wall, cpu_s=cpu, x=x, reaction=reaction, q=q, epsv=epsv, reached=reached,
                   peak=float(np.max(q if q is not None else reaction)))
     if p.returncode != 0 or reached < 0.999 * target:
         result.update(status="failed", message=(last_line(p.stderr) or last_line(p.stdout) or
@@ -289,6 +315,7 @@ def main():
             failed = [r for r in runs if r["status"] != "completed"]
             base = dict(study=s["study"], kind=s["kind"], parameter=parameter_label(s["parameter"]),
                         value=label_of(v), wall_s=np.mean([r["wall_s"] for r in runs]),
+                        cpu_s=np.mean([r["cpu_s"] for r in runs]),
                         seeds=len(runs), reference=label_of(s["reference"]))
             peaks = [r["peak"] for r in runs if r["status"] == "completed"]
             base["seed_scatter"] = (float(np.std(peaks, ddof=1) / np.mean(peaks))
@@ -305,7 +332,7 @@ def main():
             for metric, e in errors.items():
                 rows.append(dict(base, error_metric=metric, error=e, status="completed", message=""))
 
-    fields = ["study", "kind", "parameter", "value", "error_metric", "error", "wall_s", "status",
+    fields = ["study", "kind", "parameter", "value", "error_metric", "error", "wall_s", "cpu_s", "status",
               "message", "seeds", "seed_scatter", "reference"]
     tmp = os.path.join(a.out, "error_vs_time.csv.tmp")
     with open(tmp, "w", newline="") as f:
@@ -332,7 +359,9 @@ def write_summary(a, table, rows, total_wall):
             pass
         f.write(f"Machine: {os.uname().nodename}, {os.cpu_count()} cores ({cpu}), shared; "
                 f"{a.jobs} runs at a time, one thread each; {total_wall:.0f} s of runs in all. "
-                "Wall times are per run; a setting shared by several studies is run once.\n\n")
+                "Wall and CPU times are per run (the mean over seeds for the REV studies); a setting "
+                "shared by several studies is run once. The plot uses the CPU time: on a shared "
+                "machine it is the steadier measure of what a run costs.\n\n")
         for s in table:
             f.write(f"## {s['study']} ({s['kind']}: {parameter_label(s['parameter'])})\n\n")
             if not s.get("enabled", True):
@@ -343,12 +372,12 @@ def write_summary(a, table, rows, total_wall):
             f.write(f"Reference: {label_of(s['reference'])}"
                     + (f"; {len(s['seeds'])} seeds, errors of the seed mean" if s["kind"] == "rev" else "")
                     + ".\n\n")
-            head = ["value", "wall s"] + metrics + (["seed scatter"] if s["kind"] == "rev" else []) + ["status"]
+            head = ["value", "wall s", "CPU s"] + metrics + (["seed scatter"] if s["kind"] == "rev" else []) + ["status"]
             f.write("| " + " | ".join(head) + " |\n|" + "---|" * len(head) + "\n")
             for v in s["values"]:
                 sel = [r for r in mine if r["value"] == label_of(v)]
                 r0 = sel[0]
-                cells = [label_of(v), f"{r0['wall_s']:.2f}"]
+                cells = [label_of(v), f"{r0['wall_s']:.2f}", f"{r0['cpu_s']:.2f}"]
                 for m in metrics:
                     e = [r["error"] for r in sel if r["error_metric"] == m]
                     cells.append(f"{e[0]:.4f}" if e else "")
@@ -371,7 +400,7 @@ def plot(out, rows):
     for ax, (name, metrics) in zip(axes, panels):
         for s in studies:
             for m in metrics:
-                pts = sorted([(r["wall_s"], r["error"], r["value"]) for r in rows
+                pts = sorted([(r["cpu_s"], r["error"], r["value"]) for r in rows
                               if r["study"] == s and r["error_metric"] == m and r["error"] != ""
                               and r["error"] > 0], key=lambda p: p[0])
                 if not pts:
@@ -388,7 +417,7 @@ def plot(out, rows):
                 ax.loglog([p[0] for p in front], [p[1] for p in front], "-", color=colors[s])
                 for p in pts:
                     ax.annotate(p[2], (p[0], p[1]), fontsize=6)
-        ax.set_xlabel("wall time per run (s)")
+        ax.set_xlabel("CPU time per run (s, one thread)")
         ax.set_ylabel("relative error of the peak" if name == "peak" else "relative L2 error of the curve")
         ax.grid(True, which="both", alpha=0.3)
         ax.legend(fontsize=6)
