@@ -37,12 +37,13 @@ std::string slurp(const std::string& path) {
 TEST_CASE("an overlap beyond a quarter of the radius sum is refused with a diagnosis",
           "[stability][overlap]") {
   CHECK_NOTHROW(Rev(pair_with_overlap(0.2)));
-  CHECK_THROWS_WITH(Rev(pair_with_overlap(0.3)),
-                    Catch::Contains("overlap reached 0.3") && Catch::Contains("raise kappa") &&
-                        Catch::Contains("lower the imposed strain"));
+  CHECK_THROWS_WITH(Rev(pair_with_overlap(0.3)), Catch::Contains("overlap reached 0.3") &&
+                                                     Catch::Contains("raise kappa") &&
+                                                     Catch::Contains("lower the imposed strain"));
 }
 
-TEST_CASE("isotropic compression far past jamming stops instead of running on", "[stability][overlap]") {
+TEST_CASE("isotropic compression far past jamming stops instead of running on",
+          "[stability][overlap]") {
   RevConfig config;
   config.n_grains = 40;
   Rev rev(prepare_rev(config, nullptr));
