@@ -2,8 +2,8 @@
 """Error against run time of the numerical settings (issue 6): runs the sweeps of study_table.py
 and writes, in --out,
   error_vs_time.csv  one line per (study, setting, error metric): study, kind, parameter, value,
-                     error_metric, error, wall_s, cpu_s, status, message, seeds, seed_scatter,
-                     reference
+                     error_metric, error, wall_s, cpu_s, status, message, seeds, peak (mean over
+                     seeds: q/sigma2, or the FEM reaction), seed_scatter, reference
   summary.md         one table per study
   pareto.png         log-log error against wall time per run, Pareto front of each study
 
@@ -318,6 +318,7 @@ def main():
                         cpu_s=np.mean([r["cpu_s"] for r in runs]),
                         seeds=len(runs), reference=label_of(s["reference"]))
             peaks = [r["peak"] for r in runs if r["status"] == "completed"]
+            base["peak"] = float(np.mean(peaks)) if peaks else ""
             base["seed_scatter"] = (float(np.std(peaks, ddof=1) / np.mean(peaks))
                                     if s["kind"] == "rev" and len(peaks) > 1 else "")
             if failed:
@@ -333,7 +334,7 @@ def main():
                 rows.append(dict(base, error_metric=metric, error=e, status="completed", message=""))
 
     fields = ["study", "kind", "parameter", "value", "error_metric", "error", "wall_s", "cpu_s", "status",
-              "message", "seeds", "seed_scatter", "reference"]
+              "message", "seeds", "peak", "seed_scatter", "reference"]
     tmp = os.path.join(a.out, "error_vs_time.csv.tmp")
     with open(tmp, "w", newline="") as f:
         w = csv.DictWriter(f, fieldnames=fields)
@@ -372,12 +373,13 @@ def write_summary(a, table, rows, total_wall):
             f.write(f"Reference: {label_of(s['reference'])}"
                     + (f"; {len(s['seeds'])} seeds, errors of the seed mean" if s["kind"] == "rev" else "")
                     + ".\n\n")
-            head = ["value", "wall s", "CPU s"] + metrics + (["seed scatter"] if s["kind"] == "rev" else []) + ["status"]
+            head = ["value", "wall s", "CPU s", "peak"] + metrics + (["seed scatter"] if s["kind"] == "rev" else []) + ["status"]
             f.write("| " + " | ".join(head) + " |\n|" + "---|" * len(head) + "\n")
             for v in s["values"]:
                 sel = [r for r in mine if r["value"] == label_of(v)]
                 r0 = sel[0]
-                cells = [label_of(v), f"{r0['wall_s']:.2f}", f"{r0['cpu_s']:.2f}"]
+                cells = [label_of(v), f"{r0['wall_s']:.2f}", f"{r0['cpu_s']:.2f}",
+                         f"{r0['peak']:.4g}" if r0["peak"] != "" else ""]
                 for m in metrics:
                     e = [r["error"] for r in sel if r["error_metric"] == m]
                     cells.append(f"{e[0]:.4f}" if e else "")
