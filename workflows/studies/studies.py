@@ -41,8 +41,10 @@ def key_of(value):
 
 
 def label_of(value):
-    return "/".join(str(v) for v in value) if isinstance(value, list) else f"{value:g}" \
-        if isinstance(value, float) else str(value)
+    # Nested lists (the weak cells that follow a mesh size) are left out of the label.
+    if isinstance(value, list):
+        return "/".join(label_of(v) for v in value if not isinstance(v, list))
+    return f"{value:g}" if isinstance(value, float) else str(value)
 
 
 def parameter_label(parameter):
