@@ -400,7 +400,7 @@ def plot(out, rows):
     panels = [("peak", ["peak_q", "peak_reaction"]), ("curve", ["curve_q_L2", "reaction_L2"])]
     fig, axes = plt.subplots(1, 2, figsize=(12, 5))
     studies = sorted({r["study"] for r in rows})
-    colors = {s: plt.cm.tab10(i % 10) for i, s in enumerate(studies)}
+    colors = {s: plt.cm.tab20(i % 20) for i, s in enumerate(studies)}
     for ax, (name, metrics) in zip(axes, panels):
         for s in studies:
             for m in metrics:
