@@ -263,7 +263,7 @@ void Rev::contact_loop() {
   state_.energy.breakage_released += breakage;
   state_.broken_by_sliding += broken_sliding;
   state_.broken_by_opening += broken_opening;
-  if (overlap_excess > 0.0) refuse_deep_overlap();
+  overlap_excess_ = overlap_excess;
 }
 
 void Rev::refuse_deep_overlap() const {
@@ -372,6 +372,9 @@ void Rev::update_cell_and_grains(const Eigen::Matrix2d& next_velocity_gradient,
   maybe_rebuild_neighbours();
   compute_forces();
   check_finite(state_, contact_stress_);
+  // Checked when the REV moves, not when forces are evaluated for a given configuration (a
+  // state under test or a tangent probe may overlap deeply without being run).
+  if (overlap_excess_ > 0.0) refuse_deep_overlap();
 }
 
 void Rev::maybe_reduce_lattice() {

@@ -34,12 +34,16 @@ std::string slurp(const std::string& path) {
 
 }  // namespace
 
-TEST_CASE("an overlap beyond a quarter of the radius sum is refused with a diagnosis",
+TEST_CASE("a step with an overlap beyond a quarter of the radius sum is refused with a diagnosis",
           "[stability][overlap]") {
-  CHECK_NOTHROW(Rev(pair_with_overlap(0.2)));
-  CHECK_THROWS_WITH(Rev(pair_with_overlap(0.3)), Catch::Contains("overlap reached 0.3") &&
-                                                     Catch::Contains("raise kappa") &&
-                                                     Catch::Contains("lower the imposed strain"));
+  // Evaluating the forces of such a configuration is allowed (tests, tangent probes); moving it
+  // is not.
+  Rev deep(pair_with_overlap(0.3));
+  CHECK_THROWS_WITH(deep.advance(CellControl{}, 1),
+                    Catch::Contains("overlap reached 0.29") && Catch::Contains("raise kappa") &&
+                        Catch::Contains("lower the imposed strain"));
+  Rev shallow(pair_with_overlap(0.2));
+  CHECK_NOTHROW(shallow.advance(CellControl{}, 1));
 }
 
 TEST_CASE("isotropic compression far past jamming stops instead of running on",

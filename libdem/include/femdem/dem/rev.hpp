@@ -84,6 +84,7 @@ class Rev {
   Eigen::Matrix2d contact_stress_ = Eigen::Matrix2d::Zero();
   double branch_stiffness_sum_ = 0.0;  // sum of kn |l|^2 over touching contacts (servo gain)
   double branch_damping_sum_ = 0.0;    // sum of c |l|^2 over touching contacts (servo gain cap)
+  double overlap_excess_ = -1.0;       // deepest overlap - limit x radius sum (> 0: refused)
   std::size_t touching_ = 0;
   double max_radius_ = 0.0;
   double total_mass_ = 0.0;
