@@ -311,7 +311,7 @@ Eigen::Matrix2d Rev::servo_velocity_gradient(const CellControl& control) {
   // viscous analogue of the modulus), and the servo sees that answer one step later: through
   // them alone L_next = -Kp eta L, which flips sign every step and grows once Kp eta > 1. That
   // happened in small or soft REVs (20-100 grains, tau ~ the contact damping time): the cell
-  // rattled, pumped energy into the grains and the energy ledger broke by 10-50 %. The gain is
+  // rattled, pumped energy into the grains and the energy ledger broke by 4-60 %. The gain is
   // capped so that this loop stays at or below one half (then tau is the effective one).
   const double viscous_modulus = 0.375 * branch_damping_sum_ / area;
   if (proportional * viscous_modulus > kMaxViscousLoopGain) {

@@ -44,7 +44,7 @@ double path_strain(const Rev& rev, PathKind kind);
 // Runs the path; the imposed rate is corrected every 50 steps so that the engineering strain
 // grows linearly in time. `observe` is called at the start and every output_every of strain.
 PathReport run_path(Rev& rev, PathKind kind, const PathOptions& options,
-              const std::function<void(const Rev&)>& observe);
+                    const std::function<void(const Rev&)>& observe);
 
 // Piecewise-linear F path from the current F through `points`, at `rate` (largest component
 // change per unit time); `observe` after every output_every of change.
