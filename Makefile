@@ -4,10 +4,13 @@ BUILD ?= build
 JOBS ?= 2
 CMAKE_FLAGS ?= -DCMAKE_BUILD_TYPE=Release
 
-# The unit tests again in a build with AddressSanitizer and UndefinedBehaviorSanitizer (any
+# The unit and fem tests again in a build with AddressSanitizer and UndefinedBehaviorSanitizer (any
 # report fails the test: halt_on_error, no recovery).
 SANITIZE_BUILD ?= build-sanitize
 SANITIZE_FLAGS := -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer
+# Every test but the long physics / workflow / plot runs, the install test (a consumer build
+# against sanitized libraries) and MPI (OpenMPI's own allocations trip the leak checker).
+SANITIZE_TESTS := -LE "physics|workflow|plot" -E "install|mpi|getting-started"
 
 # Every file reader fuzzed for FUZZ_SECONDS each, from its committed corpus (fuzz/corpus/);
 # new inputs go to a scratch corpus, so the committed one is never modified by a run.
@@ -41,7 +44,7 @@ test-sanitize: deps
 	@cmake --build $(SANITIZE_BUILD) -j $(JOBS)
 	cd $(SANITIZE_BUILD) && ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 \
 	  UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
-	  ctest --output-on-failure -j $(JOBS) --timeout 1500 -L unit
+	  ctest --output-on-failure -j $(JOBS) --timeout 1500 $(SANITIZE_TESTS)
 
 demo: build
 	@bash scripts/demo.sh $(BUILD) results

@@ -70,7 +70,8 @@ def _mesh(nx, ny):
 
 _MESH_KEYS = ["mesh.rectangle.nx", "mesh.rectangle.ny", "mesh.rectangle.weak_cells"]
 _TANGENT_NEWTON = ["law.tangent", "newton.strategy"]
-_COMBINATIONS = [[t, s] for t in ("elastic", "perturbation") for s in ("full", "modified", "initial")]
+_COMBINATIONS = [[t, s] for t in ("elastic", "condensed", "perturbation")
+                 for s in ("full", "modified", "initial")]
 
 QUICK = [
     dict(study="inertial_number", kind="rev", parameter="inertial_number",
@@ -83,7 +84,8 @@ QUICK = [
          values=[50, 100, 200], reference=200, seeds=[1, 2, 3],
          base=dict(strain=0.04, inertial_number=2e-3)),
     dict(study="tangent_newton", kind="femdem", parameter=_TANGENT_NEWTON,
-         values=[["elastic", "full"], ["elastic", "modified"], ["elastic", "initial"]],
+         values=[["elastic", "full"], ["elastic", "modified"], ["elastic", "initial"],
+                 ["condensed", "full"]],
          reference=["elastic", "full"], base=QUICK_FEMDEM),
     dict(study="relaxation_steps", kind="femdem", parameter="law.relaxation.per_deform_step",
          values=[0.1, 0.3, 1.0], reference=1.0, base=QUICK_FEMDEM),
