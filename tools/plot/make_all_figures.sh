@@ -5,8 +5,9 @@
 #   fem-softening-curves.png, fem-softening-maps.png
 #                                   workflows/fem-softening (Drucker-Prager biaxial study)
 #   fem-fig6-strain-map.png         fem-plot-map on the 16x32 softening run at eps11 = 3 %
-#   femdem-quick-fig5.png, femdem-quick-fig7.png
-#                                   workflows/paper-biaxial quick case (FEMxDEM Figs. 5, 7)
+#   femdem-quick-fig5.png, femdem-quick-fig7.png, femdem-quick-fig6.png, femdem-quick-fig2-band.png
+#                                   workflows/paper-biaxial quick case (FEMxDEM Figs. 5, 7, 6
+#                                   and the REV of the band's Gauss point as Fig. 2)
 #   femdem-quick-newton.png         plot-newton on the quick case's debug log
 #   rev-error-vs-time.png           workflows/rev-study (its own figure)
 #   study-error-vs-time.png         plot-error-time on the same study's runs.csv
@@ -65,6 +66,8 @@ mkdir -p "$quick"
 make -C "$root/workflows/paper-biaxial" quick BUILD="$build"
 cp "$quick/fig5.png" "$img/femdem-quick-fig5.png"
 cp "$quick/fig7.png" "$img/femdem-quick-fig7.png"
+cp "$quick/fig6.png" "$img/femdem-quick-fig6.png"
+cp "$quick/fig2-in-band.png" "$img/femdem-quick-fig2-band.png"
 "$bin/plot-newton" --log "$quick/femdem.log" --history "$quick/history.csv" \
   --tolerance 2e-2 --out "$img/femdem-quick-newton.png" \
   --title "FEMxDEM quick case (2x4 Q8, 80-grain REVs)"

@@ -39,7 +39,7 @@ out-%/fig2-in-band.png: out-%/history.csv
 # Fig. 6: deformed mesh coloured by sqrt(J2) of the strain deviator at eps11 = 3 %.
 out-%/fig6.png: out-%/history.csv
 	$(BUILD)/bin/fem-plot-map --results out-$*/fields/results.h5 --out $@ --eps11 0.03 \
-	  --scale 5 --title "FEMxDEM, eps11 = 3 %: deformed mesh (x5), sqrt(J2) of the strain deviator"
+	  --scale 5 --title "FEMxDEM, eps11 = 3 % (displacements x5)"
 
 clean:
 	rm -rf out-quick out-paper
