@@ -276,6 +276,13 @@ Mesh Scene::build_mesh() const {
 }
 
 std::vector<MaterialAssignment> Scene::make_materials() const {
+  return make_materials(false);
+}
+
+std::vector<MaterialAssignment> Scene::make_materials(bool regularization_provided) const {
+  if (regularization.enabled() && !regularization_provided)
+    throw Error(file.string() + ": key 'regularization': " + regularization.type +
+                " is provided by libcouple; this tool runs only the classical model (use sg-run)");
   std::vector<MaterialAssignment> a;
   for (const auto& m : materials)
     a.push_back({m.group, std::make_shared<PointwiseMaterial>(
@@ -296,7 +303,7 @@ Scene load_scene(const std::filesystem::path& path) {
     throw Error(file + ": YAML syntax error: " + e.what());
   }
   MapReader r(root, "", file);
-  declare(r, {"mesh", "kinematics", "materials", "solver", "stages", "output"});
+  declare(r, {"mesh", "kinematics", "materials", "solver", "stages", "output", "regularization"});
 
   {
     MapReader m(r.required("mesh", "a map with 'file' or 'rectangle'"), "mesh", file);
@@ -380,6 +387,24 @@ Scene load_scene(const std::filesystem::path& path) {
       r.fail("stages", "a non-empty list of stages", MapReader::dump(st));
     for (std::size_t i = 0; i < st.size(); ++i)
       scene.stages.push_back(parse_stage(st[i], "stages[" + std::to_string(i) + "]", file));
+  }
+  if (r.has("regularization")) {
+    const YAML::Node n = r.get("regularization");
+    const std::string expected = "none or {type: second_gradient, D: a number > 0}";
+    if (n.IsScalar()) {
+      if (n.Scalar() != "none") r.fail("regularization", expected, n.Scalar());
+    } else {
+      if (!n.IsMap()) r.fail("regularization", expected, MapReader::dump(n));
+      MapReader g(n, "regularization", file);
+      declare(g, {"type", "D"});
+      scene.regularization.type = g.text("type", std::nullopt, {"none", "second_gradient"});
+      if (scene.regularization.type == "second_gradient")
+        scene.regularization.D = g.number(
+            "D", std::nullopt, "a number > 0 (second-gradient modulus, force units)", positive);
+      else if (g.has("D") && g.get("D"))
+        g.fail("regularization.D", "no D with type none");
+      g.finish();
+    }
   }
   if (r.has("output")) {
     MapReader o(r.get("output"), "output", file);

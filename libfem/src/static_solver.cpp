@@ -82,8 +82,14 @@ struct StaticSolver::Impl {
   std::vector<MaterialBlock> blocks;
   std::vector<int> block_of_element, block_offset_of_element;  // local index of first point
 
-  int n_dof = 0;
+  // Unknowns: 2 displacements per node (n_u of them), then the node fields of an element
+  // formulation (if any) in node order, then its element fields in element order.
+  int n_dof = 0, n_u = 0;
+  std::shared_ptr<const ElementFormulation> formulation;
+  std::vector<int> node_field_first, element_field_first;  // -1: none
+  std::vector<std::vector<int>> dofs_of_element;
   Eigen::VectorXd u, reaction_force;
+  Eigen::VectorXd u_nodal;  // displacement part of u, kept only with a formulation
   std::vector<Mat2> F_conv, P_conv, F_trial, P_trial;
   double time = 0.0;
   int increments = 0;
@@ -105,13 +111,66 @@ struct StaticSolver::Impl {
   bool analyzed = false, factorized = false;
   double ordering_seconds = 0.0;  // pattern + METIS renumbering of the stage, reported once
 
-  std::vector<int> element_dofs(int e) const {
-    std::vector<int> d;
-    for (int n : mesh.elements[e].nodes) {
-      d.push_back(2 * n);
-      d.push_back(2 * n + 1);
+  const std::vector<int>& element_dofs(int e) const { return dofs_of_element[e]; }
+
+  // Numbers the unknowns: the displacements, then the formulation's fields.
+  void number_dofs() {
+    n_u = 2 * static_cast<int>(mesh.nodes.size());
+    n_dof = n_u;
+    if (formulation) {
+      formulation->check(mesh);
+      const int nf = formulation->node_field_size(), ef = formulation->element_field_size();
+      if (nf < 0 || ef < 0 || nf + ef == 0)
+        throw Error("element formulation '" + formulation->name() + "' has no extra field");
+      node_field_first.assign(mesh.nodes.size(), -1);
+      if (nf > 0)
+        for (const auto& el : mesh.elements)
+          for (int a : formulation->field_nodes(el)) {
+            if (a < 0 || a >= static_cast<int>(el.nodes.size()))
+              throw Error("element formulation '" + formulation->name() +
+                          "': field node out of range in element " + std::to_string(el.id));
+            node_field_first[el.nodes[a]] = 0;
+          }
+      for (auto& f : node_field_first)
+        if (f == 0) {
+          f = n_dof;
+          n_dof += nf;
+        }
+      element_field_first.assign(mesh.elements.size(), -1);
+      if (ef > 0)
+        for (auto& f : element_field_first) {
+          f = n_dof;
+          n_dof += ef;
+        }
     }
-    return d;
+    dofs_of_element.assign(mesh.elements.size(), {});
+    for (std::size_t e = 0; e < mesh.elements.size(); ++e) {
+      auto& d = dofs_of_element[e];
+      const auto& el = mesh.elements[e];
+      for (int n : el.nodes) {
+        d.push_back(2 * n);
+        d.push_back(2 * n + 1);
+      }
+      if (!formulation) continue;
+      for (int a : formulation->field_nodes(el))
+        for (int c = 0; c < formulation->node_field_size(); ++c)
+          d.push_back(node_field_first[el.nodes[a]] + c);
+      for (int c = 0; c < formulation->element_field_size(); ++c)
+        d.push_back(element_field_first[e] + c);
+    }
+  }
+
+  // Initial values of the extra fields.
+  void initialize_fields() {
+    if (!formulation) return;
+    const int nf = formulation->node_field_size(), ef = formulation->element_field_size();
+    for (std::size_t n = 0; n < node_field_first.size(); ++n)
+      if (node_field_first[n] >= 0)
+        formulation->initial_node_field(mesh, int(n), std::span<double>(u.data() + node_field_first[n], nf));
+    for (std::size_t e = 0; e < element_field_first.size(); ++e)
+      if (ef > 0)
+        formulation->initial_element_field(mesh, int(e),
+                                           std::span<double>(u.data() + element_field_first[e], ef));
   }
 
   int slot_of(int row_free, int col_free) const {
@@ -144,6 +203,21 @@ struct StaticSolver::Impl {
         throw Error("stage '" + s.name + "': imposed node displacement out of range");
       const int dof = 2 * nd.node + nd.component;
       by_dof[dof] = {dof, u(dof), 0.0, 0.0, nd.increment};
+    }
+    for (const auto& nf : s.node_fields) {
+      if (!formulation || formulation->node_field_size() == 0)
+        throw Error("stage '" + s.name + "': node-field condition on group '" + nf.group +
+                    "' but the solver has no element formulation with a node field");
+      if (nf.component < 0 || nf.component >= formulation->node_field_size())
+        throw Error("stage '" + s.name + "': node-field component " +
+                    std::to_string(nf.component) + " out of range (formulation '" +
+                    formulation->name() + "' has " +
+                    std::to_string(formulation->node_field_size()) + ")");
+      for (int n : mesh.group(nf.group).nodes) {
+        if (node_field_first[n] < 0) continue;
+        const int dof = node_field_first[n] + nf.component;
+        by_dof[dof] = {dof, u(dof), nf.total, 0.0, {}};
+      }
     }
     // Nodes outside every element (e.g. geometry points) are held.
     std::vector<char> used(mesh.nodes.size(), 0);
@@ -193,10 +267,10 @@ struct StaticSolver::Impl {
       if (free_of_dof[d] >= 0) free_of_dof[d] = n_free++;
     if (n_free == 0) throw Error("stage '" + s.name + "': every DOF is prescribed");
     const auto t_order = Clock::now();
-    build_pattern();
+    formulation ? build_pattern_from_elements() : build_pattern();
     if (options.ordering == SparseOrdering::metis) {
       renumber_by_metis();
-      build_pattern();
+      formulation ? build_pattern_from_elements() : build_pattern();
     }
     ordering_seconds = seconds_since(t_order);
     slots.assign(mesh.elements.size(), {});
@@ -245,6 +319,33 @@ struct StaticSolver::Impl {
     K.makeCompressed();
   }
 
+  // The same pattern for any DOF layout (a formulation's fields): two DOFs are coupled when
+  // they belong to the same element.
+  void build_pattern_from_elements() {
+    std::vector<std::vector<int>> elements_of_dof(n_dof);
+    for (std::size_t e = 0; e < dofs_of_element.size(); ++e)
+      for (int d : dofs_of_element[e]) elements_of_dof[d].push_back(int(e));
+    std::vector<int> dof_of_free(n_free);
+    for (int d = 0; d < n_dof; ++d)
+      if (free_of_dof[d] >= 0) dof_of_free[free_of_dof[d]] = d;
+    Eigen::VectorXi per_column(n_free);
+    std::vector<std::vector<int>> rows(n_free);
+    for (int c = 0; c < n_free; ++c) {
+      auto& r = rows[c];
+      for (int e : elements_of_dof[dof_of_free[c]])
+        for (int d : dofs_of_element[e])
+          if (free_of_dof[d] >= 0) r.push_back(free_of_dof[d]);
+      std::sort(r.begin(), r.end());
+      r.erase(std::unique(r.begin(), r.end()), r.end());
+      per_column(c) = static_cast<int>(r.size());
+    }
+    K = Eigen::SparseMatrix<double>(n_free, n_free);
+    K.reserve(per_column);
+    for (int c = 0; c < n_free; ++c)
+      for (int r : rows[c]) K.insert(r, c) = 0.0;
+    K.makeCompressed();
+  }
+
   // Nested-dissection renumbering of the free DOFs from the (symmetric) pattern of K.
   void renumber_by_metis() {
     std::vector<idx_t> xadj(n_free + 1, 0), adjncy;
@@ -281,10 +382,10 @@ struct StaticSolver::Impl {
     for (auto& b : blocks) {
       std::size_t k = 0;
       for (int e : b.elements) {
-        const auto dofs = element_dofs(e);
-        Eigen::VectorXd ue(dofs.size());
-        for (std::size_t i = 0; i < dofs.size(); ++i) ue(i) = w(dofs[i]);
+        const auto& dofs = element_dofs(e);
         const auto& g = geometry[e];
+        Eigen::VectorXd ue(2 * g.n_nodes);
+        for (int i = 0; i < 2 * g.n_nodes; ++i) ue(i) = w(dofs[i]);
         for (std::size_t q = 0; q < g.weight.size(); ++q)
           b.F[k++] = detail::deformation_gradient(g, int(q), ue);
       }
@@ -302,22 +403,12 @@ struct StaticSolver::Impl {
     if (tangent) std::fill(K.valuePtr(), K.valuePtr() + K.nonZeros(), 0.0);
     double* values = K.valuePtr();
     for (std::size_t e = 0; e < mesh.elements.size(); ++e) {
-      const auto& g = geometry[e];
-      const int m = 2 * g.n_nodes;
-      Eigen::VectorXd fe = Eigen::VectorXd::Zero(m);
+      const auto& dofs = element_dofs(int(e));
+      const int m = static_cast<int>(dofs.size());
+      Eigen::VectorXd fe;
       Eigen::MatrixXd Ke;
-      if (tangent) Ke.setZero(m, m);
-      const auto& b = blocks[block_of_element[e]];
-      const int first = block_offset_of_element[e];
-      for (std::size_t q = 0; q < g.weight.size(); ++q)
-        detail::add_point_contribution(g, int(q), kinematics, b.P[first + q],
-                                       tangent ? &b.A[first + q] : nullptr, fe,
-                                       tangent ? &Ke : nullptr);
-      const auto& nodes = mesh.elements[e].nodes;
-      for (int a = 0; a < g.n_nodes; ++a) {
-        fint(2 * nodes[a]) += fe(2 * a);
-        fint(2 * nodes[a] + 1) += fe(2 * a + 1);
-      }
+      element_internal(int(e), w, tangent, fe, tangent ? &Ke : nullptr);
+      for (int r = 0; r < m; ++r) fint(dofs[r]) += fe(r);
       if (tangent) {
         const auto& sl = slots[e];
         for (int r = 0; r < m; ++r)
@@ -373,6 +464,49 @@ struct StaticSolver::Impl {
         for (int a = 0; a < g.n_nodes; ++a)
           for (int i = 0; i < 2; ++i) fext(2 * nodes[a] + i) += g.N[q](a) * bf(i) * g.weight[q];
     }
+  }
+
+  // Internal force (and tangent) of element e at w from the material response in the blocks
+  // (evaluated at w by the caller): the classical part, then the formulation's.
+  void element_internal(int e, const Eigen::VectorXd& w, bool tangent, Eigen::VectorXd& fe,
+                        Eigen::MatrixXd* Ke) const {
+    const auto& g = geometry[e];
+    const int mu = 2 * g.n_nodes;
+    const auto& dofs = element_dofs(e);
+    const int m = static_cast<int>(dofs.size());
+    const auto& b = blocks[block_of_element[e]];
+    const int first = block_offset_of_element[e];
+    Eigen::VectorXd fu = Eigen::VectorXd::Zero(mu);
+    Eigen::MatrixXd Ku;
+    if (tangent) Ku.setZero(mu, mu);
+    for (std::size_t q = 0; q < g.weight.size(); ++q)
+      detail::add_point_contribution(g, int(q), kinematics, b.P[first + q],
+                                     tangent ? &b.A[first + q] : nullptr, fu,
+                                     tangent ? &Ku : nullptr);
+    if (!formulation) {
+      fe = std::move(fu);
+      if (tangent) *Ke = std::move(Ku);
+      return;
+    }
+    fe.setZero(m);
+    fe.head(mu) = fu;
+    if (tangent) {
+      Ke->setZero(m, m);
+      Ke->topLeftCorner(mu, mu) = Ku;
+    }
+    Eigen::VectorXd xe(m);
+    for (int i = 0; i < m; ++i) xe(i) = w(dofs[i]);
+    std::vector<Vec2> X;
+    for (int n : mesh.elements[e].nodes) X.push_back(mesh.nodes[n]);
+    FormulationElement fe_view;
+    fe_view.index = e;
+    fe_view.element = &mesh.elements[e];
+    fe_view.reference_nodes = &X;
+    fe_view.dofs = &xe;
+    fe_view.P = std::span<const Mat2>(b.P.data() + first, g.weight.size());
+    if (tangent) fe_view.A = std::span<const Mat4>(b.A.data() + first, g.weight.size());
+    fe_view.kinematics = kinematics;
+    formulation->add_element(fe_view, fe, Ke);
   }
 
   Eigen::VectorXd free_part(const Eigen::VectorXd& full) const {
@@ -506,6 +640,7 @@ struct StaticSolver::Impl {
   }
 
   void log(const IterationReport& ir, bool converged) const {
+    if (options.on_iteration) options.on_iteration(ir);
     if (!options.log) return;
     auto& o = *options.log;
     o << "    it " << ir.iteration << "  |R| = " << ir.residual_norm
@@ -517,13 +652,21 @@ struct StaticSolver::Impl {
 
 StaticSolver::StaticSolver(const Mesh& mesh, Kinematics kinematics,
                            std::vector<MaterialAssignment> materials, NewtonOptions options)
+    : StaticSolver(mesh, kinematics, std::move(materials), std::move(options), nullptr) {}
+
+StaticSolver::StaticSolver(const Mesh& mesh, Kinematics kinematics,
+                           std::vector<MaterialAssignment> materials, NewtonOptions options,
+                           std::shared_ptr<const ElementFormulation> formulation)
     : impl_(std::make_unique<Impl>()) {
   auto& m = *impl_;
   m.mesh = mesh;
   m.kinematics = kinematics;
   m.options = options;
-  m.n_dof = 2 * static_cast<int>(mesh.nodes.size());
+  m.formulation = std::move(formulation);
+  m.number_dofs();
   m.u.setZero(m.n_dof);
+  m.initialize_fields();
+  if (m.formulation) m.u_nodal = m.u.head(m.n_u);
   m.reaction_force.setZero(m.n_dof);
   m.offsets.push_back(0);
   for (std::size_t e = 0; e < mesh.elements.size(); ++e) {
@@ -591,6 +734,7 @@ void StaticSolver::run_stage(const Stage& stage, const IncrementCallback& on_con
       m.last_dt = dt;
       for (auto& b : m.blocks) b.model->commit();
       m.u = w;
+      if (m.formulation) m.u_nodal = m.u.head(m.n_u);
       m.F_conv = m.F_trial;
       m.P_conv = m.P_trial;
       m.reaction_force = fint - fext;
@@ -630,7 +774,69 @@ int StaticSolver::increments() const {
   return impl_->increments;
 }
 const Eigen::VectorXd& StaticSolver::displacement() const {
+  return impl_->formulation ? impl_->u_nodal : impl_->u;
+}
+
+const ElementFormulation* StaticSolver::formulation() const {
+  return impl_->formulation.get();
+}
+const Eigen::VectorXd& StaticSolver::solution() const {
   return impl_->u;
+}
+int StaticSolver::node_field_dof(int node, int c) const {
+  const auto& m = *impl_;
+  if (!m.formulation || node < 0 || node >= static_cast<int>(m.node_field_first.size()) ||
+      m.node_field_first[node] < 0 || c < 0 || c >= m.formulation->node_field_size())
+    return -1;
+  return m.node_field_first[node] + c;
+}
+int StaticSolver::element_field_dof(int element, int c) const {
+  const auto& m = *impl_;
+  if (!m.formulation || element < 0 ||
+      element >= static_cast<int>(m.element_field_first.size()) || c < 0 ||
+      c >= m.formulation->element_field_size())
+    return -1;
+  return m.element_field_first[element] + c;
+}
+
+void StaticSolver::set_field_values(const Eigen::VectorXd& extra) {
+  auto& m = *impl_;
+  if (extra.size() != m.n_dof - m.n_u)
+    throw Error("set_field_values: expected " + std::to_string(m.n_dof - m.n_u) + " values, got " +
+                std::to_string(extra.size()));
+  m.u.tail(m.n_dof - m.n_u) = extra;
+}
+
+void StaticSolver::internal_force_and_tangent(Eigen::VectorXd& fint, Eigen::MatrixXd* K) const {
+  // The blocks' work arrays are scratch space between Newton iterations: reusing them here
+  // leaves the converged state (u, F_conv, P_conv, the models' converged states) untouched.
+  auto& m = *impl_;
+  const auto request = K ? TangentRequest::consistent : TangentRequest::none;
+  for (auto& b : m.blocks) {
+    std::size_t k = 0;
+    for (int e : b.elements) {
+      const auto& g = m.geometry[e];
+      const auto& dofs = m.element_dofs(e);
+      Eigen::VectorXd ue(2 * g.n_nodes);
+      for (int i = 0; i < 2 * g.n_nodes; ++i) ue(i) = m.u(dofs[i]);
+      for (std::size_t q = 0; q < g.weight.size(); ++q)
+        b.F[k++] = detail::deformation_gradient(g, int(q), ue);
+    }
+    b.model->evaluate(b.F, b.P, K ? std::span<Mat4>(b.A) : std::span<Mat4>(), request);
+  }
+  fint.setZero(m.n_dof);
+  if (K) K->setZero(m.n_dof, m.n_dof);
+  for (std::size_t e = 0; e < m.mesh.elements.size(); ++e) {
+    Eigen::VectorXd fe;
+    Eigen::MatrixXd Ke;
+    m.element_internal(int(e), m.u, K != nullptr, fe, K ? &Ke : nullptr);
+    const auto& dofs = m.element_dofs(int(e));
+    for (std::size_t r = 0; r < dofs.size(); ++r) {
+      fint(dofs[r]) += fe(r);
+      if (K)
+        for (std::size_t c = 0; c < dofs.size(); ++c) (*K)(dofs[r], dofs[c]) += Ke(r, c);
+    }
+  }
 }
 
 Vec2 StaticSolver::reaction(const std::string& group) const {

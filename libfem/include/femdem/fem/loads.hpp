@@ -54,6 +54,15 @@ struct BodyForce {
   Vec2 value = Vec2::Zero();
 };
 
+/// Holds component `component` of an element formulation's node field (formulation.hpp) on
+/// every field-carrying node of a group: value(tau) = value(stage start) + total * tau /
+/// duration. Refused when the solver has no formulation or the component is out of range.
+struct ImposedNodeField {
+  std::string group;
+  int component = 0;
+  double total = 0.0;
+};
+
 /// A loading stage: `increments` nominal increments over `duration`.
 struct Stage {
   std::string name = "stage";
@@ -64,6 +73,7 @@ struct Stage {
   std::vector<PressureLoad> pressures;
   std::vector<TractionLoad> tractions;
   std::vector<BodyForce> body_forces;
+  std::vector<ImposedNodeField> node_fields;
 };
 
 /// Nodal force of a pressure p on one boundary line with current node positions x (domain on

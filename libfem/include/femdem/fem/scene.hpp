@@ -19,6 +19,14 @@ struct SceneMaterial {
   std::shared_ptr<const PointwiseLaw> pointwise;
 };
 
+/// The `regularization` key. libfem only reads it: the formulation it names lives in
+/// libcouple (couple::make_regularization), which the tool running the scene links.
+struct Regularization {
+  std::string type = "none";  ///< none or second_gradient
+  double D = 0.0;             ///< second_gradient: the modulus of Sigma_ijk = D dv_ij/dx_k
+  bool enabled() const { return type != "none"; }
+};
+
 struct Scene {
   std::filesystem::path file;
   std::optional<std::filesystem::path> mesh_file;  ///< or a rectangle
@@ -29,11 +37,16 @@ struct Scene {
   bool log_iterations = false;
   int output_every = 1;
   std::vector<Stage> stages;
+  Regularization regularization;
 
   /// Groups that carry a boundary condition in some stage, in order of first appearance.
   std::vector<std::string> loaded_groups() const;
   Mesh build_mesh() const;
+  /// Throws Error when the scene asks for a regularization: a caller that cannot provide the
+  /// formulation must not silently run the classical model instead.
   std::vector<MaterialAssignment> make_materials() const;
+  /// For callers that build the regularization's formulation themselves.
+  std::vector<MaterialAssignment> make_materials(bool regularization_provided) const;
 };
 
 /// Parses and validates a scene: unknown keys, wrong types and out-of-range values throw

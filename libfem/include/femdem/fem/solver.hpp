@@ -9,6 +9,7 @@
 
 #include <Eigen/SparseCore>
 
+#include "femdem/fem/formulation.hpp"
 #include "femdem/fem/loads.hpp"
 #include "femdem/fem/material.hpp"
 #include "femdem/fem/mesh.hpp"
@@ -30,6 +31,8 @@ enum class SparseOrdering {
   eigen_metis  ///< Eigen::MetisOrdering<int> inside SparseLU (kept for comparison: far more fill)
 };
 
+struct IterationReport;
+
 struct NewtonOptions {
   NewtonStrategy strategy = NewtonStrategy::full;
   SparseOrdering ordering = SparseOrdering::metis;
@@ -44,6 +47,8 @@ struct NewtonOptions {
   int easy_iterations = 4;          ///< an increment with at most this many is easy
   double min_step_fraction = 1e-4;  ///< smallest dt relative to the nominal one
   std::ostream* log = nullptr;      ///< per-iteration report if set
+  /// Called after every Newton iteration (if set), e.g. for progress reporting.
+  std::function<void(const IterationReport&)> on_iteration;
 };
 
 /// One Newton iteration: norms of the residual on free DOFs before the update, the energy
@@ -80,6 +85,10 @@ class StaticSolver {
   /// Every 2D group of the mesh needs an assignment (Error naming the group otherwise).
   StaticSolver(const Mesh& mesh, Kinematics kinematics, std::vector<MaterialAssignment> materials,
                NewtonOptions options = {});
+  /// The same with an element formulation adding extra node and element fields (null: none,
+  /// identical to the constructor above). Its DOFs are numbered after the displacements.
+  StaticSolver(const Mesh& mesh, Kinematics kinematics, std::vector<MaterialAssignment> materials,
+               NewtonOptions options, std::shared_ptr<const ElementFormulation> formulation);
   ~StaticSolver();
   StaticSolver(const StaticSolver&) = delete;
   StaticSolver& operator=(const StaticSolver&) = delete;
@@ -109,6 +118,22 @@ class StaticSolver {
   std::vector<double> output(const std::string& field) const;
   /// Current reference position of a Gauss point (for plots).
   Vec2 point_position(std::size_t point) const;
+
+  /// The element formulation (null if none).
+  const ElementFormulation* formulation() const;
+  /// Every converged unknown: the displacements (2 per node) first, then the extra fields.
+  const Eigen::VectorXd& solution() const;
+  /// Global index in solution() of component c of the node field of node n, or -1 if the node
+  /// carries none; of component c of the element field of element e.
+  int node_field_dof(int node, int c) const;
+  int element_field_dof(int element, int c) const;
+  /// Sets the converged values of the extra fields (e.g. a prescribed initial state in tests;
+  /// the first size() - 2 n_nodes entries of `values` follow the solution() layout).
+  void set_field_values(const Eigen::VectorXd& extra_values);
+  /// Tangent of the internal forces with respect to every unknown (no constraint removed) at
+  /// the converged state, and the internal force vector there; for verification (eigenvalues
+  /// of the stiffness of a patch, residual of a prescribed field).
+  void internal_force_and_tangent(Eigen::VectorXd& fint, Eigen::MatrixXd* K) const;
 
  private:
   struct Impl;

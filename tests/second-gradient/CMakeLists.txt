@@ -1,0 +1,30 @@
+# The second-gradient regularization (docs/second-gradient.md): the mixed element of libcouple
+# through libfem's ElementFormulation seam, its driver sg-run, and the quick variants of the
+# mesh-dependency and regularization workflows.
+add_executable(sg-run sg_run.cpp)
+target_link_libraries(sg-run PRIVATE femdem::couple)
+
+add_executable(test_second_gradient test_second_gradient_element.cpp test_second_gradient_bar.cpp)
+target_link_libraries(test_second_gradient PRIVATE femdem::couple femdem_catch_main)
+add_test(NAME second-gradient.element COMMAND test_second_gradient "[element]")
+set_tests_properties(second-gradient.element PROPERTIES LABELS "unit")
+add_test(NAME second-gradient.bar COMMAND test_second_gradient "[bar]")
+set_tests_properties(second-gradient.bar PROPERTIES LABELS "physics" TIMEOUT 300)
+
+set(sg_data ${CMAKE_CURRENT_SOURCE_DIR}/data)
+add_test(NAME second-gradient.sg_run_help COMMAND sg-run --help)
+set_tests_properties(second-gradient.sg_run_help PROPERTIES LABELS "unit"
+  PASS_REGULAR_EXPRESSION "regularization")
+# A scene with a bad D is refused, naming the file and the key.
+add_test(NAME second-gradient.bad_D COMMAND sg-run --scene ${sg_data}/bad_D.yaml --out sg-bad)
+set_tests_properties(second-gradient.bad_D PROPERTIES LABELS "unit"
+  PASS_REGULAR_EXPRESSION "bad_D.yaml: key 'regularization.D': expected a number > 0")
+# fem-run refuses a regularized scene instead of running the classical model.
+add_test(NAME second-gradient.fem_run_refuses
+  COMMAND fem-run --scene ${sg_data}/small_sg.yaml --out sg-fem-run-refused --quiet)
+set_tests_properties(second-gradient.fem_run_refuses PROPERTIES LABELS "unit"
+  PASS_REGULAR_EXPRESSION "is provided by libcouple")
+add_test(NAME second-gradient.sg_run_small
+  COMMAND sg-run --scene ${sg_data}/small_sg.yaml --out sg-small)
+set_tests_properties(second-gradient.sg_run_small PROPERTIES LABELS "unit"
+  PASS_REGULAR_EXPRESSION "sg-run: wrote")
