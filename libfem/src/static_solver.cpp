@@ -365,6 +365,34 @@ struct StaticSolver::Impl {
     if (n_free == 1) iperm[0] = 0;
     for (auto& f : free_of_dof)
       if (f >= 0) f = static_cast<int>(iperm[f]);
+    if (formulation) delay_element_fields();
+  }
+
+  // Element fields of a mixed formulation (Lagrange multipliers) have a zero diagonal: taken
+  // early, as nested dissection tends to take such weakly connected unknowns, they force row
+  // pivoting and a large fill. Each one is moved just after the last of its element's other
+  // unknowns, where its pivot is the (non-zero) Schur complement.
+  void delay_element_fields() {
+    const int ef = formulation->element_field_size();
+    if (ef == 0) return;
+    std::vector<double> key(n_dof, -1.0);
+    for (int d = 0; d < n_dof; ++d)
+      if (free_of_dof[d] >= 0) key[d] = free_of_dof[d];
+    for (std::size_t e = 0; e < dofs_of_element.size(); ++e) {
+      double last = -1.0;
+      const int first_field = element_field_first[e];
+      for (int d : dofs_of_element[e])
+        if ((d < first_field || d >= first_field + ef) && free_of_dof[d] >= 0)
+          last = std::max(last, key[d]);
+      for (int c = 0; c < ef; ++c)
+        if (free_of_dof[first_field + c] >= 0)
+          key[first_field + c] = last + 0.5 + 0.01 * (c + 1) / (ef + 1);
+    }
+    std::vector<int> order;
+    for (int d = 0; d < n_dof; ++d)
+      if (free_of_dof[d] >= 0) order.push_back(d);
+    std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return key[a] < key[b]; });
+    for (int i = 0; i < static_cast<int>(order.size()); ++i) free_of_dof[order[i]] = i;
   }
 
   void apply_prescribed(Eigen::VectorXd& w, double tau) const {

@@ -28,3 +28,12 @@ add_test(NAME second-gradient.sg_run_small
   COMMAND sg-run --scene ${sg_data}/small_sg.yaml --out sg-small)
 set_tests_properties(second-gradient.sg_run_small PROPERTIES LABELS "unit"
   PASS_REGULAR_EXPRESSION "sg-run: wrote")
+
+find_program(FEMDEM_MAKE make REQUIRED)
+# The quick variants of workflows/mesh-dependency (classical) and workflows/regularization
+# (second gradient): 4x8 and 8x16 Q8 each, ~25 s on 2 cores, always rerun (make -B). They
+# write out-quick/ (git-ignored) in each workflow folder, as `make -C workflows/<name> quick`.
+add_test(NAME workflow/second-gradient-quick
+  COMMAND sh -c "${FEMDEM_MAKE} -B -C ${PROJECT_SOURCE_DIR}/workflows/mesh-dependency quick BUILD=${CMAKE_BINARY_DIR} && ${FEMDEM_MAKE} -B -C ${PROJECT_SOURCE_DIR}/workflows/regularization quick BUILD=${CMAKE_BINARY_DIR} && test -s ${PROJECT_SOURCE_DIR}/workflows/regularization/out-quick/band_width.png && cat ${PROJECT_SOURCE_DIR}/workflows/mesh-dependency/out-quick/bands.csv ${PROJECT_SOURCE_DIR}/workflows/regularization/out-quick/bands.csv")
+set_tests_properties(workflow/second-gradient-quick PROPERTIES LABELS "workflow" TIMEOUT 600
+  RUN_SERIAL TRUE PASS_REGULAR_EXPRESSION "8x16,0.00625,[0-9.e-]+,[0-9.]+,[0-9.]+,[0-9.]+.*8x16,0.00625")
