@@ -14,8 +14,7 @@ namespace {
 constexpr int kU = 0, kV = 16, kL = 32, kDofs = 36;
 
 // Bilinear corner functions (the Q4 of the corners, gmsh order) at xi.
-void corner_functions(const fem::Vec2& xi, std::array<double, 4>& M,
-                      std::array<fem::Vec2, 4>& dM) {
+void corner_functions(const fem::Vec2& xi, std::array<double, 4>& M, std::array<fem::Vec2, 4>& dM) {
   static constexpr double sx[4] = {-1, 1, 1, -1}, sy[4] = {-1, -1, 1, 1};
   for (int a = 0; a < 4; ++a) {
     M[a] = 0.25 * (1 + sx[a] * xi(0)) * (1 + sy[a] * xi(1));
@@ -104,7 +103,8 @@ void SecondGradientFormulation::add_element(const fem::FormulationElement& e, Ei
         (*K)(kL + c, kU + 2 * a + i) -= w * dNdX(a, j);
       }
       for (int a = 0; a < 4; ++a) {
-        for (int b = 0; b < 4; ++b) (*K)(kV + 4 * a + c, kV + 4 * b + c) += w * p_.D * dMdX[a].dot(dMdX[b]);
+        for (int b = 0; b < 4; ++b)
+          (*K)(kV + 4 * a + c, kV + 4 * b + c) += w * p_.D * dMdX[a].dot(dMdX[b]);
         (*K)(kV + 4 * a + c, kL + c) += w * M[a];
         (*K)(kL + c, kV + 4 * a + c) += w * M[a];
       }
@@ -112,11 +112,10 @@ void SecondGradientFormulation::add_element(const fem::FormulationElement& e, Ei
   }
 }
 
-std::shared_ptr<const fem::ElementFormulation> make_regularization(
-    const fem::Regularization& r) {
+std::shared_ptr<const fem::ElementFormulation> make_regularization(const fem::Regularization& r) {
   if (r.type == "none") return nullptr;
-  if (r.type == "second_gradient") return std::make_shared<SecondGradientFormulation>(
-      SecondGradientParameters{r.D});
+  if (r.type == "second_gradient")
+    return std::make_shared<SecondGradientFormulation>(SecondGradientParameters{r.D});
   throw fem::Error("unknown regularization '" + r.type + "' (expected none or second_gradient)");
 }
 

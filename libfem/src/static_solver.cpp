@@ -166,11 +166,12 @@ struct StaticSolver::Impl {
     const int nf = formulation->node_field_size(), ef = formulation->element_field_size();
     for (std::size_t n = 0; n < node_field_first.size(); ++n)
       if (node_field_first[n] >= 0)
-        formulation->initial_node_field(mesh, int(n), std::span<double>(u.data() + node_field_first[n], nf));
+        formulation->initial_node_field(mesh, int(n),
+                                        std::span<double>(u.data() + node_field_first[n], nf));
     for (std::size_t e = 0; e < element_field_first.size(); ++e)
       if (ef > 0)
-        formulation->initial_element_field(mesh, int(e),
-                                           std::span<double>(u.data() + element_field_first[e], ef));
+        formulation->initial_element_field(
+            mesh, int(e), std::span<double>(u.data() + element_field_first[e], ef));
   }
 
   int slot_of(int row_free, int col_free) const {
@@ -209,9 +210,8 @@ struct StaticSolver::Impl {
         throw Error("stage '" + s.name + "': node-field condition on group '" + nf.group +
                     "' but the solver has no element formulation with a node field");
       if (nf.component < 0 || nf.component >= formulation->node_field_size())
-        throw Error("stage '" + s.name + "': node-field component " +
-                    std::to_string(nf.component) + " out of range (formulation '" +
-                    formulation->name() + "' has " +
+        throw Error("stage '" + s.name + "': node-field component " + std::to_string(nf.component) +
+                    " out of range (formulation '" + formulation->name() + "' has " +
                     std::to_string(formulation->node_field_size()) + ")");
       for (int n : mesh.group(nf.group).nodes) {
         if (node_field_first[n] < 0) continue;
@@ -820,9 +820,8 @@ int StaticSolver::node_field_dof(int node, int c) const {
 }
 int StaticSolver::element_field_dof(int element, int c) const {
   const auto& m = *impl_;
-  if (!m.formulation || element < 0 ||
-      element >= static_cast<int>(m.element_field_first.size()) || c < 0 ||
-      c >= m.formulation->element_field_size())
+  if (!m.formulation || element < 0 || element >= static_cast<int>(m.element_field_first.size()) ||
+      c < 0 || c >= m.formulation->element_field_size())
     return -1;
   return m.element_field_first[element] + c;
 }

@@ -60,10 +60,9 @@ BarResult run_bar(double D, double H, int nx, int weak_half = 2, double weak = 0
   fem::NewtonOptions opt;
   opt.residual_tolerance = 1e-10;
   opt.max_iterations = 30;
-  fem::StaticSolver s(mesh, fem::Kinematics::small, {{"domain", law(c0)}, {"weak", law(weak * c0)}},
-                      opt,
-                      std::make_shared<couple::SecondGradientFormulation>(
-                          couple::SecondGradientParameters{D}));
+  fem::StaticSolver s(
+      mesh, fem::Kinematics::small, {{"domain", law(c0)}, {"weak", law(weak * c0)}}, opt,
+      std::make_shared<couple::SecondGradientFormulation>(couple::SecondGradientParameters{D}));
   // Simple shear u_y(x): yield at tau = sqrt(J2) = c0, gamma_y = c0 / G.
   const double eps_y = c0 / (E / 2);
   fem::Stage st;
@@ -78,7 +77,8 @@ BarResult run_bar(double D, double H, int nx, int weak_half = 2, double weak = 0
   // To 1.2 eps_y over 24 increments, then record the plastic strain, then 4 more increments.
   st.displacements.push_back({"right", {fem::ImposedComponent{}, {true, pre * eps_y, 0}}});
   st.increments = 26;
-  s.run_stage(st, [&](const fem::IncrementReport&) { r.peak_force = std::max(r.peak_force, force()); });
+  s.run_stage(st,
+              [&](const fem::IncrementReport&) { r.peak_force = std::max(r.peak_force, force()); });
   k_before = s.output("equivalent_plastic_strain");
   st.displacements.back().component[1].total = post * eps_y;
   st.increments = 4;
@@ -157,9 +157,9 @@ TEST_CASE("second gradient: the localized zone of a softening layer has the anal
     const double m = analytical_second_moment(E, h, c.D);
     moments.push_back(r.second_moment);
     INFO("D = " << c.D << ", H = " << c.H << ", h = " << h << ": zone " << r.zone_width
-                << " (analytical " << l << "), sqrt(12<x^2>) " << r.second_moment
-                << " (analytical " << m << "), peak " << r.peak_force << ", final "
-                << r.final_force << ", min cohesion " << r.min_cohesion);
+                << " (analytical " << l << "), sqrt(12<x^2>) " << r.second_moment << " (analytical "
+                << m << "), peak " << r.peak_force << ", final " << r.final_force
+                << ", min cohesion " << r.min_cohesion);
     CHECK(r.min_cohesion > 0.1);                 // still on the linear softening branch
     CHECK(r.final_force < 0.95 * r.peak_force);  // the layer does soften
     // The outermost loading Gauss points: inside the zone, less than 3 elements from its ends

@@ -17,7 +17,8 @@ using fem::Vec2;
 namespace {
 
 std::vector<fem::MaterialAssignment> elastic(double E = 1.0, double nu = 0.3) {
-  auto law = fem::with_strain_measure(fem::make_linear_elastic({E, nu}), fem::StrainMeasure::linear);
+  auto law =
+      fem::with_strain_measure(fem::make_linear_elastic({E, nu}), fem::StrainMeasure::linear);
   return {{"domain", std::make_shared<fem::PointwiseMaterial>(law)}};
 }
 
@@ -37,7 +38,8 @@ fem::Mesh distorted_patch() {
   }
   for (const auto& el : mesh.elements)
     for (int m = 0; m < 4; ++m)
-      mesh.nodes[el.nodes[4 + m]] = 0.5 * (mesh.nodes[el.nodes[m]] + mesh.nodes[el.nodes[(m + 1) % 4]]);
+      mesh.nodes[el.nodes[4 + m]] =
+          0.5 * (mesh.nodes[el.nodes[m]] + mesh.nodes[el.nodes[(m + 1) % 4]]);
   fem::check_elements(mesh);
   return mesh;
 }
@@ -70,9 +72,10 @@ std::shared_ptr<const fem::ElementFormulation> second_gradient(double D) {
 
 }  // namespace
 
-TEST_CASE("second gradient: patch test, a linear u gives v = grad u, lambda = 0 and the classical "
-          "reactions",
-          "[element]") {
+TEST_CASE(
+    "second gradient: patch test, a linear u gives v = grad u, lambda = 0 and the classical "
+    "reactions",
+    "[element]") {
   const auto mesh = distorted_patch();
   Mat2 G;
   G << 1e-3, 4e-4, -2e-4, -6e-4;  // not symmetric: v relaxes the whole gradient
@@ -101,14 +104,16 @@ TEST_CASE("second gradient: patch test, a linear u gives v = grad u, lambda = 0 
     CHECK((regularized.reaction(g) - classical.reaction(g)).norm() < 1e-12);
   // Every corner node carries v, no mid-side node does.
   int carriers = 0;
-  for (std::size_t n = 0; n < mesh.nodes.size(); ++n) carriers += regularized.node_field_dof(int(n), 0) >= 0;
+  for (std::size_t n = 0; n < mesh.nodes.size(); ++n)
+    carriers += regularized.node_field_dof(int(n), 0) >= 0;
   CHECK(carriers == 16);
   CHECK(x.size() == 2 * long(mesh.nodes.size()) + 4 * 16 + 4 * 9);
 }
 
-TEST_CASE("second gradient: residual of a prescribed v = grad u field, and residual = tangent x "
-          "state",
-          "[element]") {
+TEST_CASE(
+    "second gradient: residual of a prescribed v = grad u field, and residual = tangent x "
+    "state",
+    "[element]") {
   const auto mesh = distorted_patch();
   fem::StaticSolver classical(mesh, fem::Kinematics::small, elastic());
   fem::StaticSolver s(mesh, fem::Kinematics::small, elastic(), {}, second_gradient(0.1));
@@ -130,7 +135,8 @@ TEST_CASE("second gradient: residual of a prescribed v = grad u field, and resid
   s.run_stage(stage);  // every u prescribed: v and lambda are solved; now overwrite them
   for (std::size_t n = 0; n < mesh.nodes.size(); ++n)
     for (int k = 0; k < 4; ++k)
-      if (s.node_field_dof(int(n), k) >= 0) extra(s.node_field_dof(int(n), k) - n_u) = G(k / 2, k % 2);
+      if (s.node_field_dof(int(n), k) >= 0)
+        extra(s.node_field_dof(int(n), k) - n_u) = G(k / 2, k % 2);
   s.set_field_values(extra);
   classical.internal_force_and_tangent(fc, nullptr);
   s.internal_force_and_tangent(fs, nullptr);
@@ -234,8 +240,9 @@ TEST_CASE("second gradient: refuses non-Q8 meshes and a non-positive D; node-fie
   fem::RectangleSpec spec;
   spec.type = fem::ElementType::Q4;
   const auto q4 = fem::make_rectangle_mesh(spec);
-  CHECK_THROWS_WITH(fem::StaticSolver(q4, fem::Kinematics::small, elastic(), {}, second_gradient(1)),
-                    Catch::Contains("second_gradient needs Q8 elements; element 1 is Q4"));
+  CHECK_THROWS_WITH(
+      fem::StaticSolver(q4, fem::Kinematics::small, elastic(), {}, second_gradient(1)),
+      Catch::Contains("second_gradient needs Q8 elements; element 1 is Q4"));
   CHECK_THROWS_WITH(second_gradient(0.0), Catch::Contains("D must be > 0"));
   CHECK_THROWS_WITH(couple::make_regularization({"gradient", 1.0}),
                     Catch::Contains("unknown regularization 'gradient'"));

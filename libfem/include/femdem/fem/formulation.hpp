@@ -17,7 +17,7 @@ namespace femdem::fem {
 
 /// What a formulation sees of one element at one Newton iterate.
 struct FormulationElement {
-  int index = 0;                 ///< index into Mesh::elements
+  int index = 0;  ///< index into Mesh::elements
   const Element* element = nullptr;
   const std::vector<Vec2>* reference_nodes = nullptr;  ///< X of the element's nodes, local order
   /// Element DOF vector, in this order: the 2 n displacement DOFs (node-major, x then y),
