@@ -191,7 +191,7 @@ YAML::Node sequence(MapReader& r, const std::string& k) {
 Stage parse_stage(const YAML::Node& node, const std::string& path, const std::string& file) {
   MapReader r(node, path, file);
   declare(r, {"name", "duration", "increments", "displacements", "pressures", "tractions",
-              "body_forces"});
+              "body_forces", "node_fields"});
   Stage s;
   s.name = r.text("name", path);
   s.duration = r.number("duration", 1.0, "a number > 0", positive);
@@ -243,6 +243,21 @@ Stage parse_stage(const YAML::Node& node, const std::string& path, const std::st
     d.finish();
     s.body_forces.push_back(b);
   }
+  // Conditions on the node field of an element formulation (e.g. v_ij of the second-gradient
+  // element, component 2 i + j); the solver checks the component against the formulation.
+  const auto fields = sequence(r, "node_fields");
+  for (std::size_t i = 0; i < fields.size(); ++i) {
+    MapReader d(fields[i], path + ".node_fields[" + std::to_string(i) + "]", file);
+    declare(d, {"group", "component", "total"});
+    ImposedNodeField f;
+    f.group = d.text("group", std::nullopt);
+    f.component = d.integer("component", std::nullopt,
+                            "an integer >= 0 (index of the node-field component)",
+                            [](int v) { return v >= 0; });
+    f.total = d.number("total", 0.0, "a number (change of the value over the stage)");
+    d.finish();
+    s.node_fields.push_back(f);
+  }
   r.finish();
   return s;
 }
@@ -272,6 +287,8 @@ Mesh Scene::build_mesh() const {
   };
   for (const auto& m : materials) need(m.group, "material");
   for (const auto& g : loaded_groups()) need(g, "boundary-condition");
+  for (const auto& s : stages)
+    for (const auto& f : s.node_fields) need(f.group, "node-field");
   return mesh;
 }
 

@@ -37,3 +37,11 @@ add_test(NAME workflow/second-gradient-quick
   COMMAND sh -c "${FEMDEM_MAKE} -B -C ${PROJECT_SOURCE_DIR}/workflows/mesh-dependency quick BUILD=${CMAKE_BINARY_DIR} && ${FEMDEM_MAKE} -B -C ${PROJECT_SOURCE_DIR}/workflows/regularization quick BUILD=${CMAKE_BINARY_DIR} && test -s ${PROJECT_SOURCE_DIR}/workflows/regularization/out-quick/band_width.png && cat ${PROJECT_SOURCE_DIR}/workflows/mesh-dependency/out-quick/bands.csv ${PROJECT_SOURCE_DIR}/workflows/regularization/out-quick/bands.csv")
 set_tests_properties(workflow/second-gradient-quick PROPERTIES LABELS "workflow" TIMEOUT 600
   RUN_SERIAL TRUE PASS_REGULAR_EXPRESSION "8x16,0.00625,[0-9.e-]+,[0-9.]+,[0-9.]+,[0-9.]+.*8x16,0.00625")
+
+# An unknown regularization type, and the scalar form without D, are refused with the expected form.
+add_test(NAME second-gradient.bad_type COMMAND sg-run --scene ${sg_data}/bad_type.yaml --out sg-bad)
+set_tests_properties(second-gradient.bad_type PROPERTIES LABELS "unit" PASS_REGULAR_EXPRESSION
+  "bad_type.yaml: key 'regularization.type': expected one of none second_gradient, got 'gradient'")
+add_test(NAME second-gradient.bad_scalar COMMAND sg-run --scene ${sg_data}/bad_scalar.yaml --out sg-bad)
+set_tests_properties(second-gradient.bad_scalar PROPERTIES LABELS "unit" PASS_REGULAR_EXPRESSION
+  "bad_scalar.yaml: key 'regularization': expected none or \\{type: second_gradient, D: a number > 0\\}, got 'second_gradient'")

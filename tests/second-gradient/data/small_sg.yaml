@@ -12,3 +12,7 @@ stages:
       - {group: bottom, uy: 0}
       - {group: corner, ux: 0}
       - {group: top, uy: -0.01}
+    # v21 = du_y/dx held at 0 on the bottom (the bottom cannot rotate in the second-gradient
+    # sense); components are 2 i + j of v_ij.
+    node_fields:
+      - {group: bottom, component: 2, total: 0}
