@@ -265,3 +265,27 @@ TEST_CASE("second gradient: refuses non-Q8 meshes and a non-positive D; node-fie
   st.node_fields[0].component = 4;
   CHECK_THROWS_WITH(s.run_stage(st), Catch::Contains("component 4 out of range"));
 }
+
+TEST_CASE("NewtonOptions::on_iteration is called after every Newton iteration", "[element]") {
+  fem::RectangleSpec spec;
+  spec.nx = 2;
+  spec.ny = 2;
+  const auto mesh = fem::make_rectangle_mesh(spec);
+  fem::NewtonOptions opt;
+  std::vector<fem::IterationReport> seen;
+  opt.on_iteration = [&](const fem::IterationReport& r) { seen.push_back(r); };
+  // Neo-Hookean in large strain: a few iterations per increment.
+  auto law = fem::make_neo_hookean({1.0, 0.3});
+  fem::StaticSolver s(mesh, fem::Kinematics::large,
+                      {{"domain", std::make_shared<fem::PointwiseMaterial>(law)}}, opt,
+                      second_gradient(1e-3));
+  fem::Stage st;
+  st.increments = 3;
+  st.displacements.push_back({"bottom", {fem::ImposedComponent{true, 0, 0}, {true, 0, 0}}});
+  st.displacements.push_back({"top", {fem::ImposedComponent{}, {true, 0.2, 0}}});
+  std::size_t reported = 0;
+  s.run_stage(st, [&](const fem::IncrementReport& r) { reported += r.history.size(); });
+  CHECK(seen.size() == reported);  // one call per iteration report, the converged check included
+  CHECK(seen.size() > 3);
+  CHECK(seen.back().residual_norm <= 1e-8 * seen.back().reference_force);
+}
