@@ -251,9 +251,9 @@ Stage parse_stage(const YAML::Node& node, const std::string& path, const std::st
     declare(d, {"group", "component", "total"});
     ImposedNodeField f;
     f.group = d.text("group", std::nullopt);
-    f.component = d.integer("component", std::nullopt,
-                            "an integer >= 0 (index of the node-field component)",
-                            [](int v) { return v >= 0; });
+    f.component =
+        d.integer("component", std::nullopt, "an integer >= 0 (index of the node-field component)",
+                  [](int v) { return v >= 0; });
     f.total = d.number("total", 0.0, "a number (change of the value over the stage)");
     d.finish();
     s.node_fields.push_back(f);
