@@ -191,7 +191,7 @@ YAML::Node sequence(MapReader& r, const std::string& k) {
 Stage parse_stage(const YAML::Node& node, const std::string& path, const std::string& file) {
   MapReader r(node, path, file);
   declare(r, {"name", "duration", "increments", "displacements", "pressures", "tractions",
-              "body_forces"});
+              "body_forces", "node_fields"});
   Stage s;
   s.name = r.text("name", path);
   s.duration = r.number("duration", 1.0, "a number > 0", positive);
@@ -243,6 +243,21 @@ Stage parse_stage(const YAML::Node& node, const std::string& path, const std::st
     d.finish();
     s.body_forces.push_back(b);
   }
+  // Conditions on the node field of an element formulation (e.g. v_ij of the second-gradient
+  // element, component 2 i + j); the solver checks the component against the formulation.
+  const auto fields = sequence(r, "node_fields");
+  for (std::size_t i = 0; i < fields.size(); ++i) {
+    MapReader d(fields[i], path + ".node_fields[" + std::to_string(i) + "]", file);
+    declare(d, {"group", "component", "total"});
+    ImposedNodeField f;
+    f.group = d.text("group", std::nullopt);
+    f.component =
+        d.integer("component", std::nullopt, "an integer >= 0 (index of the node-field component)",
+                  [](int v) { return v >= 0; });
+    f.total = d.number("total", 0.0, "a number (change of the value over the stage)");
+    d.finish();
+    s.node_fields.push_back(f);
+  }
   r.finish();
   return s;
 }
@@ -272,10 +287,19 @@ Mesh Scene::build_mesh() const {
   };
   for (const auto& m : materials) need(m.group, "material");
   for (const auto& g : loaded_groups()) need(g, "boundary-condition");
+  for (const auto& s : stages)
+    for (const auto& f : s.node_fields) need(f.group, "node-field");
   return mesh;
 }
 
 std::vector<MaterialAssignment> Scene::make_materials() const {
+  return make_materials(false);
+}
+
+std::vector<MaterialAssignment> Scene::make_materials(bool regularization_provided) const {
+  if (regularization.enabled() && !regularization_provided)
+    throw Error(file.string() + ": key 'regularization': " + regularization.type +
+                " is provided by libcouple; this tool runs only the classical model (use sg-run)");
   std::vector<MaterialAssignment> a;
   for (const auto& m : materials)
     a.push_back({m.group, std::make_shared<PointwiseMaterial>(
@@ -296,7 +320,7 @@ Scene load_scene(const std::filesystem::path& path) {
     throw Error(file + ": YAML syntax error: " + e.what());
   }
   MapReader r(root, "", file);
-  declare(r, {"mesh", "kinematics", "materials", "solver", "stages", "output"});
+  declare(r, {"mesh", "kinematics", "materials", "solver", "stages", "output", "regularization"});
 
   {
     MapReader m(r.required("mesh", "a map with 'file' or 'rectangle'"), "mesh", file);
@@ -380,6 +404,24 @@ Scene load_scene(const std::filesystem::path& path) {
       r.fail("stages", "a non-empty list of stages", MapReader::dump(st));
     for (std::size_t i = 0; i < st.size(); ++i)
       scene.stages.push_back(parse_stage(st[i], "stages[" + std::to_string(i) + "]", file));
+  }
+  if (r.has("regularization")) {
+    const YAML::Node n = r.get("regularization");
+    const std::string expected = "none or {type: second_gradient, D: a number > 0}";
+    if (n.IsScalar()) {
+      if (n.Scalar() != "none") r.fail("regularization", expected, n.Scalar());
+    } else {
+      if (!n.IsMap()) r.fail("regularization", expected, MapReader::dump(n));
+      MapReader g(n, "regularization", file);
+      declare(g, {"type", "D"});
+      scene.regularization.type = g.text("type", std::nullopt, {"none", "second_gradient"});
+      if (scene.regularization.type == "second_gradient")
+        scene.regularization.D = g.number(
+            "D", std::nullopt, "a number > 0 (second-gradient modulus, force units)", positive);
+      else if (g.has("D") && g.get("D"))
+        g.fail("regularization.D", "no D with type none");
+      g.finish();
+    }
   }
   if (r.has("output")) {
     MapReader o(r.get("output"), "output", file);
