@@ -18,8 +18,8 @@ int main(int argc, char** argv) {
       "                     (reaction) and <group>_ux, _uy (mean displacement) per loaded group\n"
       "Files are written under a .tmp name and renamed once the run has completed. Progress\n"
       "(increment, Newton iteration, residual, time left) goes to stderr.\n"
-      "Exit status: 0 success, 1 scene or mesh error, 2 usage error or solver failure (the files\n"
-      "then hold the converged increments).");
+      "Exit status (as every femdem tool): 0 success, 1 runtime error (a scene or mesh error: no\n"
+      "files; or a solver failure: the files hold the converged increments), 2 usage error.");
   args.option("--scene", "scene.yaml", "the scene (required)");
   args.option("--out", "folder", "output folder (required)");
   args.logging_options();
@@ -81,7 +81,7 @@ int main(int argc, char** argv) {
   } catch (const std::exception& e) {
     progress.finish();
     std::cerr << "fem-run: " << e.what() << "\n";
-    status = 2;  // a solver failure (docs/fem-scene.md): the converged increments are kept
+    status = 1;  // a solver failure (docs/fem-scene.md): the converged increments are kept
   }
   writer.finish();
   if (status == 0) progress.info("wrote " + out);
