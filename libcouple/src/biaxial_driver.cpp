@@ -8,6 +8,7 @@
 #include <set>
 
 #include "femdem/couple/biaxial.hpp"
+#include "femdem/couple/second_gradient.hpp"
 #include "femdem/dem/measures.hpp"
 #include "femdem/dem/preparation.hpp"
 #include "femdem/dem/rev_io.hpp"
@@ -132,7 +133,12 @@ BiaxialSummary run_biaxial(const BiaxialScene& scene, const std::filesystem::pat
   }
   fem::NewtonOptions newton = scene.newton;
   if (scene.log_iterations) newton.log = &log;
-  fem::StaticSolver solver(mesh, fem::Kinematics::large, materials, newton);
+  // With regularization: second_gradient, the element carries the relaxed gradient and its
+  // multiplier as extra fields (null formulation: the classical continuum, nothing allocated).
+  fem::StaticSolver solver(mesh, fem::Kinematics::large, materials, newton,
+                           make_regularization(scene.regularization));
+  if (scene.regularization.enabled())
+    log << "regularization: second gradient, D = " << scene.regularization.D << "\n";
   log << "mesh: " << scene.nx << " x " << scene.ny << " Q8, " << mesh.point_count()
       << " Gauss points (REVs); tangent " << to_string(law.tangent) << ", Newton "
       << fem::to_string(newton.strategy) << ", threads " << domain->options().threads << "\n";

@@ -60,7 +60,24 @@ BiaxialScene load_biaxial_scene(const std::filesystem::path& file) {
   s.file = file;
   c.keys(root, "",
          {"geometry", "rev", "sigma2", "loading", "law", "newton", "imperfection", "threads",
-          "log_iterations"});
+          "log_iterations", "regularization"});
+  // Second-gradient regularization of the macro scale (docs/second-gradient.md), as in fem-run
+  // scenes: none, or {type: second_gradient, D: > 0}.
+  if (const YAML::Node r = root["regularization"]) {
+    const std::string expected = "none or {type: second_gradient, D: a number > 0}";
+    if (r.IsScalar()) {
+      if (r.Scalar() != "none") c.fail("regularization", "expected " + expected);
+    } else {
+      c.keys(r, "regularization", {"type", "D"});
+      const std::string type = c.get<std::string>(r, "type", "");
+      if (type == "second_gradient") {
+        s.regularization.type = type;
+        s.regularization.D = c.positive(r, "regularization.", "D", 0.0);
+      } else if (type != "none") {
+        c.fail("regularization.type", "expected none or second_gradient");
+      }
+    }
+  }
   if (const YAML::Node g = root["geometry"]) {
     c.keys(g, "geometry", {"width", "height", "nx", "ny"});
     s.width = c.positive(g, "geometry.", "width", s.width);

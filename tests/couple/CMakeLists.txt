@@ -48,3 +48,16 @@ add_test(NAME couple.cosim_seeds_files_equal_in_process
           SCENE=${data}/tiny_seeds.yaml OUT=${CMAKE_CURRENT_BINARY_DIR}/cosim-seeds PARTS=3 JOBS=2)
 set_tests_properties(couple.cosim_seeds_files_equal_in_process PROPERTIES TIMEOUT 600
   PASS_REGULAR_EXPRESSION "agree exactly")
+
+# Second gradient at the FEM x DEM level: on one Q8 under homogeneous strain the relaxed gradient
+# equals the displacement gradient and the second-gradient terms vanish, so the regularized run
+# must give the classical numbers (all history.csv columns but wall_s); a bad D is refused.
+add_test(NAME couple.second_gradient_homogeneous_equals_classical
+  COMMAND sh -c "set -e; d=${CMAKE_CURRENT_BINARY_DIR}/sg-patch; rm -rf $d; \
+    $<TARGET_FILE:femdem> run --scene ${data}/tiny.yaml --out $d/classical --quiet > /dev/null; \
+    $<TARGET_FILE:femdem> run --scene ${data}/tiny_second_gradient.yaml --out $d/sg 2> $d/sg.log > /dev/null; \
+    grep -q 'second gradient, D = 0.01' $d/sg.log; \
+    for r in classical sg; do cut -d, -f10 --complement $d/$r/history.csv > $d/$r.csv; done; \
+    cmp $d/classical.csv $d/sg.csv && echo 'regularized = classical'")
+set_tests_properties(couple.second_gradient_homogeneous_equals_classical PROPERTIES TIMEOUT 300
+  PASS_REGULAR_EXPRESSION "regularized = classical")

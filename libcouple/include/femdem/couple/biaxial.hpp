@@ -14,6 +14,7 @@
 #include "femdem/couple/file_exchange.hpp"
 #include "femdem/couple/rev_material.hpp"
 #include "femdem/dem/rev_config.hpp"
+#include "femdem/fem/scene.hpp"
 #include "femdem/fem/solver.hpp"
 
 namespace femdem::couple {
@@ -42,6 +43,9 @@ struct BiaxialScene {
   std::vector<std::array<int, 2>> weak_cells;
   double weak_p_star = 0.5;
   int threads = 0;  ///< 0: hardware_concurrency
+  /// Second-gradient regularization of the macro scale (off by default): the REV still gives
+  /// the first-gradient stress (docs/second-gradient.md).
+  fem::Regularization regularization;
 };
 
 /// Parses and validates; unknown keys and bad values throw std::runtime_error naming the file and
