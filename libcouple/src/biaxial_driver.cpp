@@ -131,6 +131,21 @@ BiaxialSummary run_biaxial(const BiaxialScene& scene, const std::filesystem::pat
     log << "imperfection: " << scene.weak_cells.size()
         << " element(s) with p* = " << scene.weak_p_star << "\n";
   }
+  // Progress within an iteration: the materials are evaluated one after the other, so the
+  // weak zone's points count after the domain's.
+  if (placement.point_progress) {
+    // (References only: a material holding a shared_ptr to itself would never be freed.)
+    for (std::size_t m = 0; m < materials.size(); ++m)
+      static_cast<RevMaterial*>(materials[m].model.get())
+          ->set_point_progress([&, m](std::size_t done, std::size_t) {
+            std::size_t before = 0, total = 0;
+            for (std::size_t k = 0; k < materials.size(); ++k) {
+              if (k < m) before += materials[k].model->size();
+              total += materials[k].model->size();
+            }
+            placement.point_progress(before + done, total);
+          });
+  }
   fem::NewtonOptions newton = scene.newton;
   if (scene.log_iterations) newton.log = &log;
   // With regularization: second_gradient, the element carries the relaxed gradient and its

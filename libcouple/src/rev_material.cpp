@@ -5,6 +5,7 @@
 #include <cstdlib>
 #include <cmath>
 #include <limits>
+#include <mutex>
 #include <sstream>
 #include <type_traits>
 #include <stdexcept>
@@ -386,10 +387,16 @@ void RevMaterial::evaluate(std::span<const fem::Mat2> F_trial, std::span<fem::Ma
   // 1. The points owned here, on the thread pool; 2. the others through the exchange.
   const std::vector<std::size_t> mine = exchange_->owned(n);
   trial_results_.assign(n, PointResult{});
+  std::mutex progress_mutex;
+  std::size_t done = 0;
   pool_->parallel_for(mine.size(), [&](std::size_t k) {
     const std::size_t q = mine[k];
     trial_results_[q] =
         evaluate_rev_point(converged_[q], F_trial[q], want_tangent, options_, &trial_[q]);
+    if (point_progress_) {
+      const std::lock_guard<std::mutex> lock(progress_mutex);
+      point_progress_(++done, mine.size());
+    }
   });
   exchange_->share(F_trial, want_tangent, trial_results_);
   ++evaluations_;

@@ -61,6 +61,11 @@ TEST_CASE("one rewritten status line on a terminal", "[progress]") {
     CHECK(status.find("newton 3") != std::string::npos);
     CHECK(status.find("|R|/ref 2.00e-03") != std::string::npos);
     CHECK(status.find("gauss points evaluated 4") != std::string::npos);
+    // Within an iteration: the points done so far; gone once all are done.
+    p.points_in_iteration(100, 512);
+    CHECK(p.status().find("gauss points 100/512") != std::string::npos);
+    p.points_in_iteration(512, 512);
+    CHECK(p.status().find("gauss points 512/512") == std::string::npos);
   }
   const std::string text = out.str();
   CHECK(text.rfind("\r\033[Krun: eps11 0/10", 0) == 0);  // starts with a redraw

@@ -96,6 +96,14 @@ class Progress {
   /// The number of Gauss points, so that iterations can be reported as points evaluated.
   void set_points(long long points) { points_ = points; }
 
+  /// Gauss points evaluated so far in the current Newton iteration (a REV-heavy iteration can
+  /// take minutes): shown on the status line of a terminal.
+  void points_in_iteration(long long done, long long total) {
+    iteration_points_done_ = done;
+    iteration_points_total_ = total;
+    draw();
+  }
+
   /// One Newton iteration of the increment after `done`: its index and relative residual.
   void iteration(int index, double residual, double reference) {
     iteration_ = index;
@@ -138,6 +146,8 @@ class Progress {
       std::snprintf(number, sizeof number, "%.2e", relative_residual_);
       s << "  newton " << iteration_ << "  |R|/ref " << number;
     }
+    if (iteration_points_total_ > 0 && iteration_points_done_ < iteration_points_total_)
+      s << "  gauss points " << iteration_points_done_ << "/" << iteration_points_total_;
     if (points_ > 0) s << "  gauss points evaluated " << points_done_;
     const double t = elapsed();
     s << "  elapsed " << format_duration(t);
@@ -180,6 +190,7 @@ class Progress {
   int iteration_ = -1, increment_ = -1;
   double relative_residual_ = 0.0;
   long long points_ = 0, points_done_ = 0;
+  long long iteration_points_done_ = 0, iteration_points_total_ = 0;
   bool drawn_ = false;
 };
 

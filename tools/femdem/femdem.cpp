@@ -161,6 +161,9 @@ int main(int argc, char** argv) {
       else
         progress.info(line);
     });
+    placement.point_progress = [&](std::size_t done, std::size_t total) {
+      progress.points_in_iteration(static_cast<long long>(done), static_cast<long long>(total));
+    };
     const auto summary = femdem::couple::run_biaxial(scene, args.get("--out"), log, placement);
     progress.finish();
 #ifdef FEMDEM_WITH_MPI

@@ -69,6 +69,9 @@ struct Placement {
   std::function<std::shared_ptr<PointExchange>(const std::string& material)> make_exchange;
   /// false on MPI ranks other than 0: compute, but write no file and no log.
   bool write_outputs = true;
+  /// If set: (Gauss points evaluated so far in this Newton iteration, all points evaluated
+  /// here), as the REVs finish (for progress displays; from worker threads, one at a time).
+  std::function<void(std::size_t done, std::size_t total)> point_progress;
 };
 
 BiaxialSummary run_biaxial(const BiaxialScene& scene, const std::filesystem::path& out_dir,

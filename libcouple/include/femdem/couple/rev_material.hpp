@@ -12,6 +12,7 @@
 // sigma = Q^T sigma_rev Q. The biaxial driver uses the axis swap so that REV axis 1 is the FEM's
 // vertical y (SPEC.md §2: axis 1 vertical).
 #include <Eigen/Dense>
+#include <functional>
 #include <memory>
 #include <set>
 #include <span>
@@ -126,6 +127,10 @@ class RevMaterial final : public fem::MaterialModel {
   void set_threads(int threads);
   /// Where the points are evaluated (default: all here). Set before the first evaluate().
   void set_exchange(std::shared_ptr<PointExchange> exchange);
+  /// Called as the points of an evaluate() finish here, with (points done, points owned here);
+  /// from the worker threads, one call at a time (for progress displays).
+  using PointProgress = std::function<void(std::size_t done, std::size_t total)>;
+  void set_point_progress(PointProgress progress) { point_progress_ = std::move(progress); }
   /// Results of the last evaluate() (all points).
   const std::vector<PointResult>& trial_results() const { return trial_results_; }
   /// Converged state of point q, valid only for points evaluated in this process.
@@ -148,6 +153,7 @@ class RevMaterial final : public fem::MaterialModel {
   std::unique_ptr<ThreadPool> pool_;
   std::vector<dem::RevState> converged_, trial_;
   std::shared_ptr<PointExchange> exchange_;
+  PointProgress point_progress_;
   std::vector<PointResult> trial_results_;
   std::vector<Eigen::Matrix2d> converged_sigma_;
   std::vector<double> converged_cemented_, converged_z_, converged_work_;
