@@ -15,9 +15,11 @@ SANITIZE_TESTS := -LE "physics|workflow|plot" -E "install|mpi|getting-started"
 # Every file reader fuzzed for FUZZ_SECONDS each, from its committed corpus (fuzz/corpus/);
 # new inputs go to a scratch corpus, so the committed one is never modified by a run.
 FUZZ_BUILD ?= build-fuzz
-FUZZ_SECONDS ?= 20
-FUZZ_TARGETS := fuzz_rev_config fuzz_couple_scene fuzz_fem_scene fuzz_gmsh_mesh fuzz_rev_h5 \
-                fuzz_exchange_h5
+FUZZ_SECONDS ?= 60
+# target:runs. A fixed seed and a fixed number of runs make the CI run reproducible (the same
+# inputs every time, as checked here); FUZZ_SECONDS caps each target's time.
+FUZZ_TARGETS := fuzz_rev_config:100000 fuzz_couple_scene:30000 fuzz_fem_scene:20000 \
+                fuzz_gmsh_mesh:700 fuzz_rev_h5:2000 fuzz_exchange_h5:2000
 
 .PHONY: all deps configure build test test-fast test-sanitize test-fuzz demo clean format
 
@@ -56,11 +58,11 @@ test-fuzz: deps
 	@CC=clang CXX=clang++ cmake -S . -B $(FUZZ_BUILD) -DCMAKE_BUILD_TYPE=RelWithDebInfo \
 	  -DFEMDEM_FUZZ=ON > /dev/null
 	@cmake --build $(FUZZ_BUILD) -j $(JOBS) --target fuzz_all
-	@for t in $(FUZZ_TARGETS); do \
+	@for tr in $(FUZZ_TARGETS); do t=$${tr%%:*}; runs=$${tr##*:}; \
 	  mkdir -p $(FUZZ_BUILD)/corpus/$$t $(FUZZ_BUILD)/findings/$$t; \
-	  echo "fuzz: $$t for $(FUZZ_SECONDS) s"; \
-	  ( cd $(FUZZ_BUILD)/findings/$$t && ../../fuzz/$$t -max_total_time=$(FUZZ_SECONDS) \
-	      -timeout=20 -rss_limit_mb=4096 -print_final_stats=1 \
+	  echo "fuzz: $$t, $$runs runs (at most $(FUZZ_SECONDS) s)"; \
+	  ( cd $(FUZZ_BUILD)/findings/$$t && ../../bin/$$t -runs=$$runs -max_total_time=$(FUZZ_SECONDS) \
+	      -seed=1 -timeout=20 -rss_limit_mb=4096 -print_final_stats=1 \
 	      ../../corpus/$$t $(CURDIR)/fuzz/corpus/$$t > ../$$t.log 2>&1 ) \
 	    || { tail -40 $(FUZZ_BUILD)/findings/$$t.log; exit 1; }; \
 	  grep -E "stat::number_of_executed_units|stat::new_units_added" $(FUZZ_BUILD)/findings/$$t.log; \

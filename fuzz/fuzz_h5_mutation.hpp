@@ -20,7 +20,7 @@ struct H5Object {
   bool attribute = false;
 };
 
-inline herr_t collect_dataset(hid_t, const char* name, const H5O_info2_t* info, void* out) {
+inline herr_t collect_dataset(hid_t, const char* name, const H5O_info_t* info, void* out) {
   if (info->type == H5O_TYPE_DATASET)
     static_cast<std::vector<H5Object>*>(out)->push_back({"/", name, false});
   if (info->type == H5O_TYPE_GROUP) {
@@ -46,7 +46,7 @@ inline void mutate_h5(const std::filesystem::path& base, const std::filesystem::
   const hid_t file = H5Fopen(out.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
   if (file < 0) return;
   std::vector<H5Object> objects;
-  H5Ovisit3(file, H5_INDEX_NAME, H5_ITER_INC, collect_dataset, &objects, H5O_INFO_BASIC);
+  H5Ovisit2(file, H5_INDEX_NAME, H5_ITER_INC, collect_dataset, &objects, H5O_INFO_BASIC);
   if (objects.empty()) {
     H5Fclose(file);
     return;

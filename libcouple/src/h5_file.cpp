@@ -30,16 +30,26 @@ Reader::Reader(const std::filesystem::path& path, const std::string& format, int
   const std::string found = string_attribute("format");
   if (found != format)
     throw error(path, "attribute 'format' is '" + found + "', expected '" + format + "'");
-  const int found_version = static_cast<int>(attribute("version"));
-  if (found_version != version)
+  const double found_version = attribute("version");  // compared as read: any number
+  if (found_version != static_cast<double>(version))
     throw error(path, "format version " + std::to_string(found_version) + ", this build reads " +
                           std::to_string(version));
 }
+
+namespace {
+// One value: an attribute of another shape would overflow the buffer it is read into.
+bool scalar_attribute(hid_t attribute) {
+  Handle space(H5Aget_space(attribute), H5Sclose);
+  return space.valid() && H5Sget_simple_extent_npoints(space.get()) == 1;
+}
+}  // namespace
 
 double Reader::attribute(const char* name) const {
   if (H5Aexists(file_.get(), name) <= 0)
     throw error(path_, std::string("missing attribute '") + name + "'");
   Handle a(H5Aopen(file_.get(), name, H5P_DEFAULT), H5Aclose);
+  if (!a.valid() || !scalar_attribute(a.get()))
+    throw error(path_, std::string("attribute '") + name + "': expected a single number");
   double value = 0.0;
   if (!a.valid() || H5Aread(a.get(), H5T_NATIVE_DOUBLE, &value) < 0)
     throw error(path_, std::string("attribute '") + name + "': not a number");
@@ -50,6 +60,8 @@ std::string Reader::string_attribute(const char* name) const {
   if (H5Aexists(file_.get(), name) <= 0)
     throw error(path_, std::string("missing attribute '") + name + "'");
   Handle a(H5Aopen(file_.get(), name, H5P_DEFAULT), H5Aclose);
+  if (!a.valid() || !scalar_attribute(a.get()))
+    throw error(path_, std::string("attribute '") + name + "': expected a single string");
   Handle type(H5Aget_type(a.get()), H5Tclose);
   if (H5Tget_class(type.get()) != H5T_STRING)
     throw error(path_, std::string("attribute '") + name + "': not a string");

@@ -117,9 +117,16 @@ void write_string_attribute(hid_t location, const char* name, const std::string&
   H5Awrite(attribute.get(), type.get(), stored.data());
 }
 
+// One value: an attribute of another shape would overflow the buffer it is read into.
+bool scalar_attribute(hid_t attribute) {
+  Handle space(H5Aget_space(attribute), H5Sclose);
+  return space.valid() && H5Sget_simple_extent_npoints(space.get()) == 1;
+}
+
 std::string read_string_attribute(hid_t location, const char* name) {
   if (H5Aexists(location, name) <= 0) return {};
   Handle attribute(H5Aopen(location, name, H5P_DEFAULT), H5Aclose);
+  if (!attribute.valid() || !scalar_attribute(attribute.get())) return {};
   Handle type(H5Aget_type(attribute.get()), H5Tclose);
   if (H5Tget_class(type.get()) != H5T_STRING) return {};
   std::string value(H5Tget_size(type.get()), '\0');
@@ -141,6 +148,8 @@ int read_int_attribute(hid_t location, const char* name, const std::string& wher
   if (H5Aexists(location, name) <= 0)
     throw DemError(where + ": missing attribute '" + name + "' (not a femdem REV state?)");
   Handle attribute(H5Aopen(location, name, H5P_DEFAULT), H5Aclose);
+  if (!attribute.valid() || !scalar_attribute(attribute.get()))
+    throw DemError(where + ": attribute '" + name + "' is not a single integer");
   int value = 0;
   if (H5Aread(attribute.get(), H5T_NATIVE_INT, &value) < 0)
     throw DemError(where + ": attribute '" + name + "' is not an integer");
