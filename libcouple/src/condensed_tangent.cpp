@@ -4,14 +4,11 @@
 #include <Eigen/SparseLU>
 
 #include "femdem/couple/rev_material.hpp"
+#include "touching_contacts.hpp"
 
 namespace femdem::couple {
 
-namespace {
-inline int ix(int i, int j) {
-  return 2 * i + j;
-}
-}  // namespace
+using detail::tensor_index;
 
 Eigen::Matrix4d condensed_spatial_tangent(const dem::Rev& rev) {
   // Unknowns per grain p: fluctuation displacement w_p (2) and rotation theta_p (1); the macro
@@ -39,29 +36,28 @@ Eigen::Matrix4d condensed_spatial_tangent(const dem::Rev& rev) {
   };
   std::vector<Contact> contacts;
   Eigen::Matrix2d sum_fl = Eigen::Matrix2d::Zero();
-  for (std::size_t k = 0; k < s.pair_first.size(); ++k) {
-    const std::uint32_t a = s.pair_first[k], b = s.pair_second[k];
-    const Eigen::Vector2d l = rev.branch(a, b);
-    const double dist = l.norm();
-    const double overlap = s.radius[a] + s.radius[b] - dist;
-    if (!(overlap > 0.0)) continue;
-    const Eigen::Vector2d n = l / dist, t(-n.y(), n.x());
-    const std::uint8_t flags = s.pair_flags[k];
-    const double fn =
-        m.normal_stiffness * overlap - ((flags & dem::kCemented) ? m.cohesion_force : 0.0);
-    const double ft = s.tangential_force[k];
-    Contact c{a, b, l, fn * n + ft * t, Eigen::Vector2d::Zero(), Eigen::Matrix2d::Zero(), t};
-    c.K = m.normal_stiffness * n * n.transpose() - (fn / dist) * t * t.transpose() +
-          (ft / dist) * n * t.transpose();
-    if (flags & dem::kSliding) {
-      c.K += (ft >= 0.0 ? 1.0 : -1.0) * m.friction * m.normal_stiffness * t * n.transpose();
+  detail::for_each_touching_contact(rev, [&](const detail::TouchingContact& touching) {
+    const Eigen::Vector2d &n = touching.n, &t = touching.t;
+    Contact c{touching.a,
+              touching.b,
+              touching.l,
+              touching.f,
+              Eigen::Vector2d::Zero(),
+              Eigen::Matrix2d::Zero(),
+              t};
+    c.K = m.normal_stiffness * n * n.transpose() -
+          (touching.fn / touching.dist) * t * t.transpose() +
+          (touching.ft / touching.dist) * n * t.transpose();
+    if (touching.sliding) {
+      c.K +=
+          (touching.ft >= 0.0 ? 1.0 : -1.0) * m.friction * m.normal_stiffness * t * n.transpose();
     } else {
       c.K += m.tangential_stiffness * t * t.transpose();
       c.g = m.tangential_stiffness * t;
     }
-    sum_fl += c.f * l.transpose();
+    sum_fl += c.f * c.l.transpose();
     contacts.push_back(c);
-  }
+  });
   const Eigen::Matrix2d sigma = -sum_fl / area;
 
   // Assemble M (3N x 3N) and B (3N x 4): residual of grain equilibrium r = M y + B G.
@@ -79,7 +75,7 @@ Eigen::Matrix4d condensed_spatial_tangent(const dem::Rev& rev) {
     Jy.col(5) = c.g * s.radius[c.b];  // theta_b
     Eigen::Matrix<double, 2, 4> JG;   // d(dl)/dG_kl = e_k l_l
     for (int k = 0; k < 2; ++k)
-      for (int L = 0; L < 2; ++L) JG.col(ix(k, L)) = -c.K.col(k) * c.l(L);
+      for (int L = 0; L < 2; ++L) JG.col(tensor_index(k, L)) = -c.K.col(k) * c.l(L);
     // Rows: force on a = -df, torque on a = -r_a t.df, force on b = +df, torque on b = -r_b t.df.
     Eigen::Matrix<double, 6, 2> R = Eigen::Matrix<double, 6, 2>::Zero();
     R.block<2, 2>(0, 0) = -Eigen::Matrix2d::Identity();
@@ -125,7 +121,7 @@ Eigen::Matrix4d condensed_spatial_tangent(const dem::Rev& rev) {
     }
     const Eigen::Matrix2d dsigma = -dsum / area - sigma * G.trace();
     for (int i = 0; i < 2; ++i)
-      for (int j = 0; j < 2; ++j) c(ix(i, j), col) = dsigma(i, j);
+      for (int j = 0; j < 2; ++j) c(tensor_index(i, j), col) = dsigma(i, j);
   }
   return c;
 }

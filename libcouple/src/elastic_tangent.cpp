@@ -2,14 +2,11 @@
 #include <cmath>
 
 #include "femdem/couple/rev_material.hpp"
+#include "touching_contacts.hpp"
 
 namespace femdem::couple {
 
-namespace {
-inline int ix(int i, int j) {
-  return 2 * i + j;
-}
-}  // namespace
+using detail::tensor_index;
 
 Eigen::Matrix4d contact_spatial_tangent(const dem::Rev& rev) {
   // Affine motion dx = G x of every grain centre, no grain rotation, contact set and sliding
@@ -26,42 +23,31 @@ Eigen::Matrix4d contact_spatial_tangent(const dem::Rev& rev) {
   Eigen::Matrix4d c = Eigen::Matrix4d::Zero();
   Eigen::Matrix2d sum_fl = Eigen::Matrix2d::Zero();
   const double area = rev.cell_area();
-  for (std::size_t k = 0; k < s.pair_first.size(); ++k) {
-    const std::uint32_t a = s.pair_first[k], b = s.pair_second[k];
-    const Eigen::Vector2d l = rev.branch(a, b);
-    const double dist = l.norm();
-    const double overlap = s.radius[a] + s.radius[b] - dist;
-    if (!(overlap > 0.0)) continue;
-    const Eigen::Vector2d n = l / dist;
-    const Eigen::Vector2d t(-n.y(), n.x());
-    const std::uint8_t flags = s.pair_flags[k];
-    const double fn =
-        m.normal_stiffness * overlap - ((flags & dem::kCemented) ? m.cohesion_force : 0.0);
-    const double ft = s.tangential_force[k];
-    const Eigen::Vector2d f = fn * n + ft * t;
+  detail::for_each_touching_contact(rev, [&](const detail::TouchingContact& contact) {
+    const Eigen::Vector2d &l = contact.l, &n = contact.n, &t = contact.t, &f = contact.f;
+    const double fn = contact.fn, ft = contact.ft, dist = contact.dist;
     sum_fl += f * l.transpose();
-    const bool sliding = (flags & dem::kSliding) != 0;
     const double sgn = ft >= 0.0 ? 1.0 : -1.0;
     for (int i = 0; i < 2; ++i)
       for (int j = 0; j < 2; ++j)
         for (int kk = 0; kk < 2; ++kk)
           for (int ll = 0; ll < 2; ++ll) {
             double v = m.normal_stiffness * n(i) * l(j) * n(kk) * l(ll);
-            if (sliding)
+            if (contact.sliding)
               v += sgn * m.friction * m.normal_stiffness * t(i) * l(j) * n(kk) * l(ll);
             else
               v += m.tangential_stiffness * t(i) * l(j) * t(kk) * l(ll);
             v += -(fn / dist) * t(i) * l(j) * t(kk) * l(ll) +
                  (ft / dist) * n(i) * l(j) * t(kk) * l(ll);
             if (j == kk) v -= f(i) * l(ll);
-            c(ix(i, j), ix(kk, ll)) += v;
+            c(tensor_index(i, j), tensor_index(kk, ll)) += v;
           }
-  }
+  });
   c /= area;
   const Eigen::Matrix2d sigma = -sum_fl / area;
   for (int i = 0; i < 2; ++i)
     for (int j = 0; j < 2; ++j)
-      for (int kk = 0; kk < 2; ++kk) c(ix(i, j), ix(kk, kk)) -= sigma(i, j);
+      for (int kk = 0; kk < 2; ++kk) c(tensor_index(i, j), tensor_index(kk, kk)) -= sigma(i, j);
   return c;
 }
 
@@ -75,7 +61,8 @@ Eigen::Matrix4d spatial_to_material_tangent(const Eigen::Matrix4d& c, const Eige
     for (int j = 0; j < 2; ++j)
       for (int k = 0; k < 2; ++k)
         for (int l = 0; l < 2; ++l)
-          e(ix(i, j), ix(k, l)) += (k == l ? sigma(i, j) : 0.0) - (j == k ? sigma(i, l) : 0.0);
+          e(tensor_index(i, j), tensor_index(k, l)) +=
+              (k == l ? sigma(i, j) : 0.0) - (j == k ? sigma(i, l) : 0.0);
   Eigen::Matrix4d A = Eigen::Matrix4d::Zero();
   for (int i = 0; i < 2; ++i)
     for (int J2 = 0; J2 < 2; ++J2)
@@ -83,8 +70,9 @@ Eigen::Matrix4d spatial_to_material_tangent(const Eigen::Matrix4d& c, const Eige
         for (int L = 0; L < 2; ++L) {
           double v = 0.0;
           for (int j = 0; j < 2; ++j)
-            for (int l = 0; l < 2; ++l) v += Fi(J2, j) * Fi(L, l) * e(ix(i, j), ix(k, l));
-          A(ix(i, J2), ix(k, L)) = J * v;
+            for (int l = 0; l < 2; ++l)
+              v += Fi(J2, j) * Fi(L, l) * e(tensor_index(i, j), tensor_index(k, l));
+          A(tensor_index(i, J2), tensor_index(k, L)) = J * v;
         }
   return A;
 }
@@ -104,8 +92,9 @@ Eigen::Matrix4d rotate4(const Eigen::Matrix4d& T, const Eigen::Matrix2d& Q) {
             for (int j = 0; j < 2; ++j)
               for (int k = 0; k < 2; ++k)
                 for (int l = 0; l < 2; ++l)
-                  v += Q(a, i) * Q(b, j) * Q(cc, k) * Q(d, l) * T(ix(i, j), ix(k, l));
-          out(ix(a, b), ix(cc, d)) = v;
+                  v += Q(a, i) * Q(b, j) * Q(cc, k) * Q(d, l) *
+                       T(tensor_index(i, j), tensor_index(k, l));
+          out(tensor_index(a, b), tensor_index(cc, d)) = v;
         }
   return out;
 }
