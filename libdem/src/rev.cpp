@@ -274,8 +274,8 @@ void Rev::refuse_deep_overlap() const {
     worst = std::max(worst, (rsum - branch(i, j).norm()) / rsum);
   }
   std::ostringstream msg;
-  msg << "REV contact overlap reached " << worst
-      << " of the sum of the radii at step " << state_.steps << " (limit " << kMaxOverlapFraction
+  msg << "REV contact overlap reached " << worst << " of the sum of the radii at step "
+      << state_.steps << " (limit " << kMaxOverlapFraction
       << "): the disks interpenetrate too deeply for the linear contact law; the contacts are too "
          "soft for the stress reached (raise kappa = kn/sigma2) or the imposed compression is "
          "more than the packing can take (lower the imposed strain)";
