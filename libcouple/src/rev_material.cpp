@@ -444,8 +444,7 @@ std::vector<dem::RevState> RevMaterial::gathered_states() const {
 }
 
 std::vector<double> RevMaterial::save_state() const {
-  std::vector<dem::RevState> all = converged_;
-  exchange_->gather_states(all);
+  const std::vector<dem::RevState> all = gathered_states();
   std::vector<double> out;
   out.push_back(static_cast<double>(all.size()));
   for (const auto& s : all) append_state(s, out);
