@@ -94,6 +94,16 @@ struct StaticSolver::Impl {
   double time = 0.0;
   int increments = 0;
 
+  // Progress of the stage being run (members, not locals, so that state() between increments
+  // captures the step-size control: a restart continues with the same increments).
+  std::string stage_name;  // empty: no stage in progress
+  double stage_tau = 0.0, next_dt = 0.0;
+  int stage_cuts = 0;
+  Eigen::VectorXd stage_start_u;  // the bases of the prescribed DOFs
+  // Set by set_state(): the next run_stage() of this stage continues it.
+  bool resume_pending = false;
+  std::vector<double> resume_tangent;
+
   // Stage data.
   const Stage* stage = nullptr;
   std::vector<int> free_of_dof;
@@ -194,7 +204,7 @@ struct StaticSolver::Impl {
         if (!d.component[c].active) continue;
         for (int n : g.nodes) {
           const int dof = 2 * n + c;
-          by_dof[dof] = {dof, u(dof), d.component[c].total, d.component[c].rate, {}};
+          by_dof[dof] = {dof, stage_start_u(dof), d.component[c].total, d.component[c].rate, {}};
         }
       }
     }
@@ -203,7 +213,7 @@ struct StaticSolver::Impl {
           nd.component > 1)
         throw Error("stage '" + s.name + "': imposed node displacement out of range");
       const int dof = 2 * nd.node + nd.component;
-      by_dof[dof] = {dof, u(dof), 0.0, 0.0, nd.increment};
+      by_dof[dof] = {dof, stage_start_u(dof), 0.0, 0.0, nd.increment};
     }
     for (const auto& nf : s.node_fields) {
       if (!formulation || formulation->node_field_size() == 0)
@@ -216,7 +226,7 @@ struct StaticSolver::Impl {
       for (int n : mesh.group(nf.group).nodes) {
         if (node_field_first[n] < 0) continue;
         const int dof = node_field_first[n] + nf.component;
-        by_dof[dof] = {dof, u(dof), nf.total, 0.0, {}};
+        by_dof[dof] = {dof, stage_start_u(dof), nf.total, 0.0, {}};
       }
     }
     // Nodes outside every element (e.g. geometry points) are held.
@@ -226,7 +236,8 @@ struct StaticSolver::Impl {
     for (std::size_t n = 0; n < used.size(); ++n)
       if (!used[n])
         for (int c = 0; c < 2; ++c)
-          by_dof.try_emplace(2 * n + c, PrescribedDof{int(2 * n + c), u(2 * n + c), 0.0, 0.0, {}});
+          by_dof.try_emplace(2 * n + c,
+                             PrescribedDof{int(2 * n + c), stage_start_u(2 * n + c), 0.0, 0.0, {}});
     prescribed.clear();
     for (auto& [dof, p] : by_dof) prescribed.push_back(p);
 
@@ -667,6 +678,16 @@ struct StaticSolver::Impl {
     }
   }
 
+  // Analysis and factorization of K as it is (a restart of NewtonStrategy::initial).
+  void factorize_restored() {
+    const bool eigen_metis = options.ordering == SparseOrdering::eigen_metis;
+    eigen_metis ? lu_eigen_metis.analyzePattern(K) : lu.analyzePattern(K);
+    analyzed = true;
+    eigen_metis ? lu_eigen_metis.factorize(K) : lu.factorize(K);
+    factorized = (eigen_metis ? lu_eigen_metis.info() : lu.info()) == Eigen::Success;
+    if (!factorized) throw Error("restored tangent: the factorization failed");
+  }
+
   void log(const IterationReport& ir, bool converged) const {
     if (options.on_iteration) options.on_iteration(ir);
     if (!options.log) return;
@@ -744,20 +765,39 @@ StaticSolver::~StaticSolver() = default;
 
 void StaticSolver::run_stage(const Stage& stage, const IncrementCallback& on_converged) {
   auto& m = *impl_;
-  m.setup_stage(stage);
-  m.last_dt = 0.0;  // no predictor across stages: the loading changes
   const double nominal = stage.duration / stage.increments;
+  const bool resume = m.resume_pending;
+  m.resume_pending = false;
+  if (resume && m.stage_name != stage.name)
+    throw Error("stage '" + stage.name + "': the restored state was taken in stage '" +
+                m.stage_name + "'");
+  if (!resume) {
+    m.stage_start_u = m.u;
+    m.stage_tau = 0.0;
+    m.next_dt = nominal;
+    m.stage_cuts = 0;
+    m.last_dt = 0.0;  // no predictor across stages: the loading changes
+  }
+  m.stage_name = stage.name;
+  m.setup_stage(stage);
+  if (resume && !m.resume_tangent.empty()) {
+    // NewtonStrategy::initial: the uninterrupted run reuses the matrix factorized at the stage's
+    // first iteration, so the restart factorizes that same matrix (not the current tangent).
+    if (m.resume_tangent.size() != static_cast<std::size_t>(m.K.nonZeros()))
+      throw Error("stage '" + stage.name + "': the restored tangent does not fit the pattern");
+    std::copy(m.resume_tangent.begin(), m.resume_tangent.end(), m.K.valuePtr());
+    m.resume_tangent.clear();
+    m.factorize_restored();
+  }
   const double min_dt = nominal * m.options.min_step_fraction;
-  double tau = 0.0, dt = nominal;
-  int cuts = 0;
   Eigen::VectorXd w, fint, fext;
-  while (tau < stage.duration * (1 - 1e-12)) {
-    dt = std::min(dt, stage.duration - tau);
+  while (m.stage_tau < stage.duration * (1 - 1e-12)) {
+    const double dt = std::min(m.next_dt, stage.duration - m.stage_tau);
     IncrementReport report;
     if (m.options.log)
       *m.options.log << "  increment " << m.increments + 1 << ": t = " << m.time + dt
                      << " (dt = " << dt << ")\n";
-    if (m.newton(tau + dt, dt, w, fint, fext, report)) {
+    if (m.newton(m.stage_tau + dt, dt, w, fint, fext, report)) {
       m.last_du = w - m.u;
       m.last_dt = dt;
       for (auto& b : m.blocks) b.model->commit();
@@ -766,27 +806,100 @@ void StaticSolver::run_stage(const Stage& stage, const IncrementCallback& on_con
       m.F_conv = m.F_trial;
       m.P_conv = m.P_trial;
       m.reaction_force = fint - fext;
-      tau += dt;
+      m.stage_tau += dt;
       m.time += dt;
       ++m.increments;
       report.increment = m.increments;
       report.time = m.time;
       report.dt = dt;
-      report.cuts = cuts;
-      cuts = 0;
+      report.cuts = m.stage_cuts;
+      m.stage_cuts = 0;
+      // The next step size is decided before the callback, so that a state() taken there
+      // continues with it.
+      m.next_dt = report.iterations <= m.options.easy_iterations
+                      ? std::min(nominal, dt * m.options.grow_factor)
+                      : dt;
       if (on_converged) on_converged(report);
-      if (report.iterations <= m.options.easy_iterations)
-        dt = std::min(nominal, dt * m.options.grow_factor);
     } else {
-      ++cuts;
-      dt *= m.options.cut_factor;
-      if (m.options.log) *m.options.log << "  not converged: cutting the step to " << dt << "\n";
-      if (dt < min_dt)
-        throw Error("stage '" + stage.name + "': no convergence at t = " +
-                    std::to_string(m.time + dt) + " even with dt = " + std::to_string(dt) +
+      ++m.stage_cuts;
+      m.next_dt = dt * m.options.cut_factor;
+      if (m.options.log)
+        *m.options.log << "  not converged: cutting the step to " << m.next_dt << "\n";
+      if (m.next_dt < min_dt)
+        throw Error("stage '" + stage.name +
+                    "': no convergence at t = " + std::to_string(m.time + m.next_dt) +
+                    " even with dt = " + std::to_string(m.next_dt) +
                     " (below min_step_fraction of the nominal increment)");
     }
   }
+  m.stage_name.clear();  // done: a state() from now on is between stages
+}
+
+SolverState StaticSolver::state() const {
+  const auto& m = *impl_;
+  SolverState s;
+  s.time = m.time;
+  s.increments = m.increments;
+  s.solution = m.u;
+  s.reaction_force = m.reaction_force;
+  s.F = m.F_conv;
+  s.P = m.P_conv;
+  for (const auto& b : m.blocks) s.material_states.push_back(b.model->save_state());
+  s.stage_name = m.stage_name;
+  s.stage_time = m.stage_tau;
+  s.next_dt = m.next_dt;
+  s.cuts = m.stage_cuts;
+  s.stage_start_solution = m.stage_start_u;
+  if (m.last_dt > 0) {
+    s.predictor_du = m.last_du;
+    s.predictor_dt = m.last_dt;
+  }
+  if (m.options.strategy == NewtonStrategy::initial && m.factorized && m.K.nonZeros() > 0)
+    s.factorized_tangent.assign(m.K.valuePtr(), m.K.valuePtr() + m.K.nonZeros());
+  return s;
+}
+
+void StaticSolver::set_state(const SolverState& s) {
+  auto& m = *impl_;
+  auto require = [](bool ok, const std::string& what) {
+    if (!ok) throw Error("restored solver state: " + what);
+  };
+  const std::size_t n_points = m.F_conv.size();
+  require(
+      s.solution.size() == m.n_dof && s.reaction_force.size() == m.n_dof,
+      std::to_string(s.solution.size()) + " unknowns, the solver has " + std::to_string(m.n_dof));
+  require(s.F.size() == n_points && s.P.size() == n_points,
+          std::to_string(s.F.size()) + " Gauss points, the solver has " + std::to_string(n_points));
+  require(s.material_states.size() == m.blocks.size(),
+          std::to_string(s.material_states.size()) + " material states, the solver has " +
+              std::to_string(m.blocks.size()) + " materials");
+  require(s.stage_name.empty() || s.stage_start_solution.size() == m.n_dof,
+          "stage start solution of the wrong size");
+  require(s.predictor_dt == 0.0 || s.predictor_du.size() == m.n_dof, "predictor of the wrong size");
+  require(std::isfinite(s.time) && s.increments >= 0 && std::isfinite(s.stage_time) &&
+              s.stage_time >= 0 && (s.stage_name.empty() || s.next_dt > 0) && s.cuts >= 0 &&
+              s.solution.allFinite(),
+          "non-finite or negative time, step or solution");
+  for (std::size_t b = 0; b < m.blocks.size(); ++b)
+    m.blocks[b].model->load_state(s.material_states[b]);
+  m.time = s.time;
+  m.increments = s.increments;
+  m.u = s.solution;
+  if (m.formulation) m.u_nodal = m.u.head(m.n_u);
+  m.reaction_force = s.reaction_force;
+  m.F_conv = s.F;
+  m.P_conv = s.P;
+  m.F_trial = m.F_conv;
+  m.P_trial = m.P_conv;
+  m.stage_name = s.stage_name;
+  m.stage_tau = s.stage_time;
+  m.next_dt = s.next_dt;
+  m.stage_cuts = s.cuts;
+  m.stage_start_u = s.stage_start_solution;
+  m.last_dt = s.predictor_dt;
+  m.last_du = s.predictor_du;
+  m.resume_tangent = s.factorized_tangent;
+  m.resume_pending = !s.stage_name.empty();
 }
 
 const Mesh& StaticSolver::mesh() const {

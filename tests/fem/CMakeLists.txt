@@ -9,6 +9,7 @@ set(fem_tests
   test_fem_mesh
   test_fem_scene
   test_fem_softening
+  test_fem_restart
 )
 foreach(t ${fem_tests})
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${t}.cpp)

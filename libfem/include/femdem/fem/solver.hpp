@@ -74,6 +74,31 @@ struct IncrementReport {
   std::vector<IterationReport> history;
 };
 
+/// Everything the solver's future depends on, for checkpoints and restarts (docs/restart.md).
+/// Taken with StaticSolver::state() between increments (e.g. in the increment callback) and
+/// given to set_state() of a solver built from the same mesh, materials, options and
+/// formulation, the next run_stage() with the same stage continues exactly where the first
+/// solver was: same increments, same step sizes, same Newton iterations, same numbers.
+struct SolverState {
+  double time = 0.0;
+  int increments = 0;                        ///< converged increments over all stages
+  Eigen::VectorXd solution, reaction_force;  ///< every unknown (solution() layout); f_int - f_ext
+  std::vector<Mat2> F, P;                    ///< converged, every Gauss point
+  /// MaterialModel::save_state() of each assignment, in constructor order.
+  std::vector<std::vector<double>> material_states;
+  /// Progress inside a stage; stage_name empty: taken outside run_stage.
+  std::string stage_name;
+  double stage_time = 0.0;               ///< tau reached in the stage
+  double next_dt = 0.0;                  ///< the step-size control's next increment
+  int cuts = 0;                          ///< failed attempts since the last converged increment
+  Eigen::VectorXd stage_start_solution;  ///< the solution when the stage began (prescribed bases)
+  Eigen::VectorXd predictor_du;          ///< the last converged increment (the predictor)
+  double predictor_dt = 0.0;
+  /// NewtonStrategy::initial only: the values of the matrix factorized at the stage's first
+  /// iteration, reused by every later increment (empty otherwise).
+  std::vector<double> factorized_tangent;
+};
+
 /// Which material model serves a 2D physical group.
 struct MaterialAssignment {
   std::string group;
@@ -95,8 +120,15 @@ class StaticSolver {
 
   using IncrementCallback = std::function<void(const IncrementReport&)>;
   /// Runs a stage from the current state. Throws Error if the step has to be cut below
-  /// min_step_fraction; the state is then the last converged one.
+  /// min_step_fraction; the state is then the last converged one. After set_state() of a
+  /// state taken inside a stage of the same name, continues that stage where it was.
   void run_stage(const Stage& stage, const IncrementCallback& on_converged = {});
+
+  /// The converged state and the stage progress (valid between increments: in the increment
+  /// callback, or after run_stage returned or threw).
+  SolverState state() const;
+  /// Restores a state() of a solver built the same way (Error naming what does not match).
+  void set_state(const SolverState& state);
 
   const Mesh& mesh() const;
   Kinematics kinematics() const;
