@@ -57,11 +57,32 @@ std::vector<double> reference_point_areas(const fem::Mesh& mesh) {
   return areas;
 }
 
+namespace {
+// Thrown out of the solver's iteration callback when a stop is requested mid-increment.
+struct StopInIteration {};
+
+// The rows of a CSV output up to `increment` (a restart drops what came after its checkpoint,
+// and a half-written last row), rewritten atomically; then opened for appending.
+void reopen_csv(std::ofstream& out, const std::filesystem::path& path, int increment) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw std::runtime_error(path.string() + ": missing (needed to continue the run)");
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  fem::write_text_atomically(path, fem::csv_rows_up_to(text, increment));
+  out.open(path, std::ios::app);
+  if (!out) throw std::runtime_error(path.string() + ": cannot append");
+}
+}  // namespace
+
 BiaxialSummary run_biaxial(const BiaxialScene& scene, const std::filesystem::path& out_dir,
-                           std::ostream& log_out, const Placement& placement) {
+                           std::ostream& log_out, const Placement& placement,
+                           const RunControl& control) {
   using clock = std::chrono::steady_clock;
   const auto start = clock::now();
-  auto wall = [&] { return std::chrono::duration<double>(clock::now() - start).count(); };
+  const Checkpoint* resume = control.resume ? &*control.resume : nullptr;
+  const double wall_before = resume ? resume->wall_s : 0.0;  // a restart continues the clock
+  auto wall = [&] {
+    return wall_before + std::chrono::duration<double>(clock::now() - start).count();
+  };
   // Ranks that only compute write nothing (rank 0 writes every file and the log).
   std::ostream null_log(nullptr);
   std::ostream& log = placement.write_outputs ? log_out : null_log;
@@ -148,6 +169,13 @@ BiaxialSummary run_biaxial(const BiaxialScene& scene, const std::filesystem::pat
   }
   fem::NewtonOptions newton = scene.newton;
   if (scene.log_iterations) newton.log = &log;
+  // A stop requested during an increment: out of the solver at the next iteration (the solver
+  // keeps the last converged state, which the checkpoint then holds).
+  if (control.stop_requested)
+    newton.on_iteration = [&, report = scene.newton.on_iteration](const fem::IterationReport& ir) {
+      if (report) report(ir);
+      if (control.stop_requested()) throw StopInIteration{};
+    };
   // With regularization: second_gradient, the element carries the relaxed gradient and its
   // multiplier as extra fields (null formulation: the classical continuum, nothing allocated).
   fem::StaticSolver solver(mesh, fem::Kinematics::large, materials, newton,
@@ -172,26 +200,46 @@ BiaxialSummary run_biaxial(const BiaxialScene& scene, const std::filesystem::pat
   stage.displacements = {bottom, corner, top};
   stage.pressures = {{"left", scene.sigma2, scene.sigma2}, {"right", scene.sigma2, scene.sigma2}};
 
-  // 4. Outputs.
+  // 4. Outputs (a restart keeps the rows up to its increment and appends).
+  if (resume) {
+    solver.set_state(resume->solver);
+    log << "restart: from the checkpoint of increment " << resume->solver.increments
+        << " (t = " << resume->solver.time << ")\n";
+  }
   std::ofstream history, gauss;
-  if (placement.write_outputs) {
+  if (placement.write_outputs && resume) {
+    reopen_csv(history, out_dir / "history.csv", resume->solver.increments);
+    reopen_csv(gauss, out_dir / "gauss.csv", resume->solver.increments);
+  } else if (placement.write_outputs) {
+    // A new run: checkpoints of an earlier run in this folder are not its own.
+    std::filesystem::remove_all(out_dir / "checkpoints");
     history.open(out_dir / "history.csv");
     gauss.open(out_dir / "gauss.csv");
     if (!history || !gauss) throw std::runtime_error(out_dir.string() + ": cannot write outputs");
+    history << "increment,time,eps11,q_over_s2,sigma1_over_s2,sigma1,epsv,newton_iterations,cuts,"
+               "wall_s,work_macro,work_rev,hill_mandel_error\n";
+    gauss << "increment,eps11,element,point,x,y,sigma11,sigma22,sigma12,s1,s2,cemented_fraction\n";
   }
-  history << "increment,time,eps11,q_over_s2,sigma1_over_s2,sigma1,epsv,newton_iterations,cuts,"
-             "wall_s,work_macro,work_rev,hill_mandel_error\n";
-  gauss << "increment,eps11,element,point,x,y,sigma11,sigma22,sigma12,s1,s2,cemented_fraction\n";
   const double area0 = boundary_area(mesh, Eigen::VectorXd::Zero(2 * mesh.nodes.size()));
   const auto &tl = mesh.group("corner_tl").nodes, &tr = mesh.group("corner_tr").nodes;
   BiaxialSummary summary;
-  double last_wall = 0.0;
+  if (resume) {
+    summary.increments = resume->solver.increments;
+    summary.peak_q_over_s2 = resume->peak_q_over_s2;
+    summary.eps11_at_peak = resume->eps11_at_peak;
+    summary.newton_iterations = resume->newton_iterations;
+  }
+  double last_wall = wall_before;
   // Hill-Mandel: the macro work of the increment, sum over Gauss points of the trapezoid
   // 1/2 (P_n + P_n+1) : (F_n+1 - F_n) dA0 (= the work of the reactions and the lateral pressure
   // for total Lagrangian elements at equilibrium), against the sum of the work done on the REV
   // cells along their own paths (docs/couple.md). Per unit thickness, physical units.
   const std::vector<double> point_areas = reference_point_areas(mesh);
   std::vector<fem::Mat2> last_F(point_areas.size(), fem::Mat2::Identity()), last_P;
+  if (resume) {  // the converged state of the checkpoint's increment (as record() left it)
+    last_F = solver.deformation_gradients();
+    last_P = solver.stresses();
+  }
   std::vector<double> last_work = solver.output("work_density");
   double work_macro_total = 0.0, work_rev_total = 0.0;
   auto record = [&](int increment, double time, int iterations, int cuts) {
@@ -238,12 +286,13 @@ BiaxialSummary run_biaxial(const BiaxialScene& scene, const std::filesystem::pat
     std::snprintf(line, sizeof line, "%d,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%d,%d,%.3f,%.9g,%.9g,%.6g\n",
                   increment, time, eps11, q, sigma1 / scene.sigma2, sigma1, epsv, iterations, cuts,
                   w, work_macro, work_rev, hill_mandel_error);
-    history << line;
+    history << line;  // one write per row, flushed (a killed run leaves at most half a row)
     history.flush();
     const auto& Fs = solver.deformation_gradients();
     const auto& Ps = solver.stresses();
     const auto& offsets = solver.point_offsets();
     const std::vector<double> cemented = solver.output("cemented_fraction");
+    std::string rows;
     for (std::size_t e = 0; increment > 0 && e + 1 < offsets.size(); ++e)
       for (std::size_t q = offsets[e]; q < offsets[e + 1]; ++q) {
         const Eigen::Matrix2d sigma = Ps[q] * Fs[q].transpose() / Fs[q].determinant();
@@ -255,8 +304,9 @@ BiaxialSummary run_biaxial(const BiaxialScene& scene, const std::filesystem::pat
                       "%d,%.9g,%zu,%zu,%.6g,%.6g,%.9g,%.9g,%.9g,%.9g,%.9g,%.6g\n", increment, eps11,
                       mesh.elements[e].id, q - offsets[e], x.x(), x.y(), sigma(1, 1), sigma(0, 0),
                       sigma(0, 1), eig.eigenvalues()(1), eig.eigenvalues()(0), cemented[q]);
-        gauss << line;
+        rows += line;
       }
+    gauss << rows;
     gauss.flush();
     if (increment > 0) {
       std::snprintf(line, sizeof line,
@@ -278,12 +328,48 @@ BiaxialSummary run_biaxial(const BiaxialScene& scene, const std::filesystem::pat
   std::unique_ptr<fem::ResultsWriter> fields;
   if (placement.write_outputs)
     fields = std::make_unique<fem::ResultsWriter>(out_dir / "fields", solver,
-                                                  std::vector<std::string>{"top", "bottom"});
-  record(0, 0.0, 0, 0);
-  solver.run_stage(stage, [&](const fem::IncrementReport& r) {
-    record(r.increment, r.time, r.iterations, r.cuts);
-    if (fields) fields->write_increment(solver, r, true);
-  });
+                                                  std::vector<std::string>{"top", "bottom"},
+                                                  resume ? resume->solver.increments : -1);
+  // A checkpoint of the last converged increment (docs/restart.md). solver.state() gathers the
+  // REV states, collectively under MPI: every rank calls this, rank 0 writes.
+  int checkpointed = resume ? resume->solver.increments : -1;
+  auto checkpoint = [&] {
+    Checkpoint c;
+    c.solver = solver.state();
+    c.scene_text = control.scene_text;
+    c.scene_path = control.scene_path;
+    c.peak_q_over_s2 = summary.peak_q_over_s2;
+    c.eps11_at_peak = summary.eps11_at_peak;
+    c.newton_iterations = summary.newton_iterations;
+    c.wall_s = wall();
+    if (placement.write_outputs) write_checkpoint(out_dir, c);
+    checkpointed = c.solver.increments;
+  };
+  auto interrupted = [&] {
+    if (control.checkpoints && checkpointed != solver.increments()) checkpoint();
+    return RunInterrupted("stopped at increment " + std::to_string(solver.increments()) +
+                              (control.checkpoints ? " (checkpoint written)" : ""),
+                          solver.increments());
+  };
+  if (!resume) record(0, 0.0, 0, 0);
+  try {
+    solver.run_stage(stage, [&](const fem::IncrementReport& r) {
+      record(r.increment, r.time, r.iterations, r.cuts);
+      if (fields) fields->write_increment(solver, r, true);
+      const bool stop = control.stop_requested && control.stop_requested();
+      if (control.checkpoints &&
+          (stop || (control.checkpoint_every > 0 && r.increment % control.checkpoint_every == 0)))
+        checkpoint();
+      if (stop) throw StopInIteration{};
+    });
+  } catch (const StopInIteration&) {
+    throw interrupted();
+  } catch (const fem::Error&) {
+    // No convergence even with the smallest step: keep the last converged state for a look or
+    // a restart with other settings.
+    if (control.checkpoints && checkpointed != solver.increments()) checkpoint();
+    throw;
+  }
   if (fields) fields->finish();
 
   // 5. The final REVs of the Gauss points with the lowest and the highest cemented fraction
@@ -304,6 +390,10 @@ BiaxialSummary run_biaxial(const BiaxialScene& scene, const std::filesystem::pat
         if (p == in_band) dem::save_rev((out_dir / "rev-in-band.h5").string(), states[local]);
         if (p == outside) dem::save_rev((out_dir / "rev-outside.h5").string(), states[local]);
       }
+  }
+  if (control.checkpoints) {
+    if (checkpointed != solver.increments()) checkpoint();
+    if (placement.write_outputs) mark_run_complete(out_dir);
   }
   summary.wall_s = wall();
   return summary;

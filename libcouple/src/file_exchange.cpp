@@ -267,6 +267,17 @@ void FileExchange::committed(std::vector<dem::RevState>&) {
   }
 }
 
+void FileExchange::restored(const std::vector<dem::RevState>& converged) {
+  // Point q starts from initial-(q % k).h5 (base_states): with k = n, from its own file.
+  for (const auto& entry : std::filesystem::directory_iterator(folder()))
+    std::filesystem::remove(entry.path());
+  for (std::size_t q = 0; q < converged.size(); ++q)
+    dem::save_rev((folder() / ("initial-" + std::to_string(q) + ".h5")).string(), converged[q]);
+  initial_states_ = converged.size();
+  base_ = -1;
+  last_request_ = -1;
+}
+
 void FileExchange::gather_states(std::vector<dem::RevState>& converged) {
   if (base_ < 0) return;  // the initial states are the material's own
   converged = base_states(folder(), base_, 0, converged.size(), initial_states_);

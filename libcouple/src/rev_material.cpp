@@ -460,9 +460,10 @@ void RevMaterial::load_state(std::span<const double> data) {
   for (std::size_t q = 0; q < n; ++q) states.push_back(read_state(data, o));
   if (o != data.size()) throw std::runtime_error("RevMaterial state: trailing data");
   // Re-derive the converged outputs from the loaded states.
-  std::vector<dem::RevState> seeds = std::move(states);
-  converged_ = seeds;
+  converged_ = std::move(states);
+  trial_ = converged_;
   derive_converged_outputs();
+  if (exchange_) exchange_->restored(converged_);
 }
 
 std::vector<std::string> RevMaterial::output_names() const {

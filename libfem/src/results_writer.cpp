@@ -1,6 +1,11 @@
+#include <fcntl.h>
 #include <hdf5.h>
+#include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdlib>
+#include <functional>
 #include <cstdio>
 #include <fstream>
 #include <iomanip>
@@ -92,12 +97,82 @@ const char* xdmf_topology(ElementType t) {
   return "";
 }
 
+// Closes the file, flushes it to disk and renames it into place: a file under its final name is
+// always complete, whatever moment the process is killed at.
+void commit_file(hid_t file, const std::filesystem::path& temporary,
+                 const std::filesystem::path& path) {
+  if (H5Fclose(file) < 0) throw Error("HDF5: cannot close " + temporary.string());
+  sync_file(temporary);
+  std::error_code ec;
+  std::filesystem::rename(temporary, path, ec);
+  if (ec) throw Error("cannot rename " + temporary.string() + ": " + ec.message());
+}
+
+std::string increment_name(int increment) {
+  std::ostringstream name;
+  name << std::setw(6) << std::setfill('0') << increment;
+  return name.str();
+}
+
+// HDF5 without its error stack printed (a missing or foreign file is reported by the caller).
+hid_t open_quietly(const std::filesystem::path& path) {
+  H5E_auto2_t old_func;
+  void* old_data;
+  H5Eget_auto2(H5E_DEFAULT, &old_func, &old_data);
+  H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+  const hid_t id = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  H5Eset_auto2(H5E_DEFAULT, old_func, old_data);
+  return id;
+}
+
 }  // namespace
+
+void sync_file(const std::filesystem::path& path) {
+  const int fd = ::open(path.c_str(), O_RDONLY);
+  if (fd < 0) throw Error("cannot open " + path.string() + " to flush it to disk");
+  const int status = ::fsync(fd);
+  ::close(fd);
+  if (status != 0) throw Error("cannot flush " + path.string() + " to disk");
+}
+
+void write_text_atomically(const std::filesystem::path& path, const std::string& text) {
+  const std::filesystem::path temporary = path.string() + ".tmp";
+  {
+    std::ofstream out(temporary, std::ios::binary | std::ios::trunc);
+    out << text;
+    out.flush();
+    if (!out) throw Error("cannot write " + temporary.string());
+  }
+  sync_file(temporary);
+  std::error_code ec;
+  std::filesystem::rename(temporary, path, ec);
+  if (ec) throw Error("cannot rename " + temporary.string() + ": " + ec.message());
+}
+
+std::string csv_rows_up_to(const std::string& text, int last_increment) {
+  std::string kept;
+  std::size_t begin = 0;
+  bool header = true;
+  while (begin < text.size()) {
+    const std::size_t end = text.find('\n', begin);
+    if (end == std::string::npos) break;  // an unterminated last line is half written
+    const std::string line = text.substr(begin, end - begin + 1);
+    begin = end + 1;
+    if (header) {
+      kept += line;
+      header = false;
+      continue;
+    }
+    char* after = nullptr;
+    const long increment = std::strtol(line.c_str(), &after, 10);
+    if (after != line.c_str() && increment <= last_increment) kept += line;
+  }
+  return kept;
+}
 
 struct ResultsWriter::Impl {
   std::filesystem::path folder;
   std::vector<std::string> groups;
-  hid_t h5 = -1;
   std::ofstream csv;
   std::vector<std::pair<int, double>> written;  // increment, time
   std::vector<std::string> cell_fields;
@@ -106,33 +181,119 @@ struct ResultsWriter::Impl {
   bool single_type = true;
   bool finished = false;
 
-  std::filesystem::path tmp(const std::string& name) const { return folder / (name + ".tmp"); }
+  // While the run goes on: one file per increment and the mesh file, under increments/.
+  std::filesystem::path increments_folder() const { return folder / "increments"; }
+  std::filesystem::path increment_file(int increment) const {
+    return increments_folder() / (increment_name(increment) + ".h5");
+  }
+  std::filesystem::path mesh_file() const { return increments_folder() / "mesh.h5"; }
+
+  // The XDMF time series over the increments written so far; `file_of(increment)` (or of -1,
+  // the mesh) names the HDF5 file holding it, relative to the folder.
+  void write_xdmf(const std::function<std::string(int)>& file_of) const {
+    std::ostringstream x;
+    x << "<?xml version=\"1.0\" ?>\n<Xdmf Version=\"3.0\">\n <Domain>\n";
+    if (single_type) {
+      x << "  <Grid Name=\"fem\" GridType=\"Collection\" CollectionType=\"Temporal\">\n";
+      const std::string mesh_h5 = file_of(-1);
+      for (const auto& [inc, t] : written) {
+        const std::string data = file_of(inc) + ":/increments/" + increment_name(inc);
+        x << "   <Grid Name=\"increment " << inc << "\" GridType=\"Uniform\">\n"
+          << "    <Time Value=\"" << std::setprecision(12) << t << "\"/>\n"
+          << "    <Topology TopologyType=\"" << xdmf_topology(type) << "\" NumberOfElements=\""
+          << n_elements << "\">\n     <DataItem Dimensions=\"" << n_elements << " "
+          << nodes_per_element << "\" NumberType=\"Int\" Precision=\"8\" Format=\"HDF\">" << mesh_h5
+          << ":/mesh/connectivity</DataItem>\n"
+          << "    </Topology>\n    <Geometry GeometryType=\"XY\">\n     <DataItem Dimensions=\""
+          << n_nodes << " 2\" NumberType=\"Float\" Precision=\"8\" Format=\"HDF\">" << mesh_h5
+          << ":/mesh/nodes</DataItem>\n"
+          << "    </Geometry>\n"
+          << "    <Attribute Name=\"displacement\" AttributeType=\"Vector\" Center=\"Node\">\n"
+          << "     <DataItem Dimensions=\"" << n_nodes
+          << " 2\" NumberType=\"Float\" Precision=\"8\" Format=\"HDF\">" << data
+          << "/displacement</DataItem>\n    </Attribute>\n";
+        for (const auto& f : cell_fields) {
+          const bool vec = f == "cauchy_stress";
+          x << "    <Attribute Name=\"" << f << (vec ? " (xx yy xy)" : "") << "\" AttributeType=\""
+            << (vec ? "Vector" : "Scalar") << "\" Center=\"Cell\">\n     <DataItem Dimensions=\""
+            << n_elements << (vec ? " 3" : "")
+            << "\" NumberType=\"Float\" Precision=\"8\" Format=\"HDF\">" << data << "/cell/" << f
+            << "</DataItem>\n    </Attribute>\n";
+        }
+        x << "   </Grid>\n";
+      }
+      x << "  </Grid>\n";
+    }
+    x << " </Domain>\n</Xdmf>\n";
+    write_text_atomically(folder / "results.xdmf", x.str());
+  }
+  std::string running_file(int increment) const {
+    return increment < 0 ? "increments/mesh.h5" : "increments/" + increment_name(increment) + ".h5";
+  }
 };
 
 ResultsWriter::ResultsWriter(const std::filesystem::path& folder, const StaticSolver& solver,
-                             std::vector<std::string> history_groups)
+                             std::vector<std::string> history_groups, int resume_after)
     : impl_(std::make_unique<Impl>()) {
   auto& m = *impl_;
   m.folder = folder;
   m.groups = std::move(history_groups);
-  std::filesystem::create_directories(folder);
+  std::filesystem::create_directories(m.increments_folder());
   const Mesh& mesh = solver.mesh();
-  m.h5 = H5Fcreate(m.tmp("results.h5").c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
-  if (m.h5 < 0) throw Error("cannot create " + m.tmp("results.h5").string());
-  m.csv.open(m.tmp("history.csv"));
-  if (!m.csv) throw Error("cannot create " + m.tmp("history.csv").string());
-  m.csv << "increment,time,newton_iterations";
-  for (const auto& g : m.groups)
-    m.csv << "," << g << "_fx," << g << "_fy," << g << "_ux," << g << "_uy";
-  m.csv << "\n" << std::setprecision(12);
-
-  // Mesh, once.
   m.n_nodes = mesh.nodes.size();
   m.n_elements = mesh.elements.size();
   m.type = mesh.elements.front().type;
   for (const auto& el : mesh.elements) m.single_type = m.single_type && el.type == m.type;
   m.nodes_per_element = node_count(m.type);
-  const hid_t g = H5Gcreate2(m.h5, "mesh", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+  // The cell fields of every increment (written by write_increment in this order).
+  m.cell_fields = {"cauchy_stress", "strain_volumetric", "strain_deviator_J2"};
+  for (const auto& f : solver.output_names()) m.cell_fields.push_back(f);
+
+  // history.csv: a new one, or on a restart the rows up to the restart increment.
+  std::string header = "increment,time,newton_iterations";
+  for (const auto& g : m.groups) header += "," + g + "_fx," + g + "_fy," + g + "_ux," + g + "_uy";
+  header += "\n";
+  std::string kept = header;
+  if (resume_after >= 0 && std::filesystem::exists(folder / "history.csv")) {
+    std::ifstream in(folder / "history.csv", std::ios::binary);
+    const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    kept = csv_rows_up_to(text, resume_after);
+    if (kept.empty()) kept = header;
+  }
+  write_text_atomically(folder / "history.csv", kept);
+  m.csv.open(folder / "history.csv", std::ios::app);
+  if (!m.csv) throw Error("cannot append to " + (folder / "history.csv").string());
+  m.csv << std::setprecision(12);
+
+  // Increment files: a restart keeps those up to its increment; a new run starts empty.
+  for (const auto& entry : std::filesystem::directory_iterator(m.increments_folder())) {
+    const std::string name = entry.path().filename().string();
+    int increment = -1;
+    char tail = 0;
+    const bool data = std::sscanf(name.c_str(), "%d.h%c", &increment, &tail) == 2 &&
+                      name == increment_name(increment) + ".h5";
+    if (data && resume_after >= 0 && increment <= resume_after) {
+      const hid_t f = open_quietly(entry.path());
+      if (f < 0) throw Error(entry.path().string() + ": not a readable HDF5 file");
+      double time = 0.0;
+      const std::string group = "/increments/" + increment_name(increment);
+      const hid_t a = H5Aopen_by_name(f, group.c_str(), "time", H5P_DEFAULT, H5P_DEFAULT);
+      const bool ok = a >= 0 && H5Aread(a, H5T_NATIVE_DOUBLE, &time) >= 0;
+      if (a >= 0) H5Aclose(a);
+      H5Fclose(f);
+      if (!ok) throw Error(entry.path().string() + ": no time attribute in " + group);
+      m.written.push_back({increment, time});
+    } else {
+      std::filesystem::remove(entry.path());  // later than the restart, stale or temporary
+    }
+  }
+  std::sort(m.written.begin(), m.written.end());
+
+  // Mesh and Gauss-point addressing, once.
+  const std::filesystem::path mesh_tmp = m.mesh_file().string() + ".tmp";
+  const hid_t h5 = H5Fcreate(mesh_tmp.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
+  if (h5 < 0) throw Error("cannot create " + mesh_tmp.string());
+  const hid_t g = H5Gcreate2(h5, "mesh", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
   std::vector<double> xy;
   for (const auto& x : mesh.nodes) {
     xy.push_back(x(0));
@@ -153,7 +314,7 @@ ResultsWriter::ResultsWriter(const std::filesystem::path& folder, const StaticSo
   }
   H5Gclose(g);
   // Gauss-point addressing: (element id, point index) and reference position.
-  const hid_t gp = H5Gcreate2(m.h5, "gauss", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+  const hid_t gp = H5Gcreate2(h5, "gauss", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
   const auto& off = solver.point_offsets();
   std::vector<long long> pe, pq;
   std::vector<double> pos;
@@ -172,34 +333,40 @@ ResultsWriter::ResultsWriter(const std::filesystem::path& folder, const StaticSo
                   solver.kinematics() == Kinematics::large ? "Green-Lagrange E = (F^T F - I)/2"
                                                            : "linear sym(F - I)");
   H5Gclose(gp);
-  H5Gcreate2(m.h5, "increments", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+  commit_file(h5, mesh_tmp, m.mesh_file());
+  m.write_xdmf([&](int increment) { return m.running_file(increment); });
 }
 
-ResultsWriter::~ResultsWriter() {
-  if (impl_->h5 >= 0) H5Fclose(impl_->h5);
-}
+ResultsWriter::~ResultsWriter() = default;
 
 void ResultsWriter::write_increment(const StaticSolver& solver, const IncrementReport& report,
                                     bool fields) {
   auto& m = *impl_;
-  m.csv << report.increment << "," << report.time << "," << report.iterations;
+  // One write per row, flushed: a killed run leaves at most an unterminated last line, which
+  // readers and restarts drop.
+  std::ostringstream row;
+  row << std::setprecision(12) << report.increment << "," << report.time << ","
+      << report.iterations;
   for (const auto& g : m.groups) {
     const Vec2 f = solver.reaction(g), u = solver.mean_displacement(g);
-    m.csv << "," << f(0) << "," << f(1) << "," << u(0) << "," << u(1);
+    row << "," << f(0) << "," << f(1) << "," << u(0) << "," << u(1);
   }
-  m.csv << "\n";
+  row << "\n";
+  m.csv << row.str();
   m.csv.flush();
   if (!fields) return;
-
-  std::ostringstream name;
-  name << "increments/" << std::setw(6) << std::setfill('0') << report.increment;
-  const hid_t g = H5Gcreate2(m.h5, name.str().c_str(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+  const std::filesystem::path path = m.increment_file(report.increment);
+  const std::filesystem::path temporary = path.string() + ".tmp";
+  const hid_t h5 = H5Fcreate(temporary.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
+  if (h5 < 0) throw Error("cannot create " + temporary.string());
+  const hid_t top = H5Gcreate2(h5, "increments", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+  const hid_t g = H5Gcreate2(top, increment_name(report.increment).c_str(), H5P_DEFAULT,
+                             H5P_DEFAULT, H5P_DEFAULT);
   write_attribute(g, "time", report.time);
   write_attribute(g, "newton_iterations", static_cast<double>(report.iterations));
   const auto& u = solver.displacement();
   std::vector<double> uv(u.data(), u.data() + u.size());
   write_matrix(g, "displacement", uv, m.n_nodes, 2);
-
   const auto& F = solver.deformation_gradients();
   const auto& P = solver.stresses();
   const auto& off = solver.point_offsets();
@@ -241,7 +408,6 @@ void ResultsWriter::write_increment(const StaticSolver& solver, const IncrementR
       for (int k = 0; k < 3; ++k) cs[3 * e + k] += sig[3 * p + k] / n;
   }
   write_matrix(gc, "cauchy_stress", cs, m.n_elements, 3);
-  m.cell_fields = {"cauchy_stress"};
   for (const auto& [fname, v] : scalar) {
     std::vector<double> c(m.n_elements, 0.0);
     for (std::size_t e = 0; e < m.n_elements; ++e) {
@@ -249,64 +415,41 @@ void ResultsWriter::write_increment(const StaticSolver& solver, const IncrementR
       for (std::size_t p = off[e]; p < off[e + 1]; ++p) c[e] += v[p] / n;
     }
     write_matrix(gc, fname, c, m.n_elements, 1);
-    m.cell_fields.push_back(fname);
   }
   H5Gclose(gc);
   H5Gclose(g);
-  H5Fflush(m.h5, H5F_SCOPE_GLOBAL);
+  H5Gclose(top);
+  commit_file(h5, temporary, path);
   m.written.push_back({report.increment, report.time});
+  m.write_xdmf([&](int increment) { return m.running_file(increment); });
 }
 
 void ResultsWriter::finish() {
   auto& m = *impl_;
   if (m.finished) return;
   m.finished = true;
-  H5Fclose(m.h5);
-  m.h5 = -1;
   m.csv.close();
-  {
-    std::ofstream x(m.tmp("results.xdmf"));
-    x << "<?xml version=\"1.0\" ?>\n<Xdmf Version=\"3.0\">\n <Domain>\n";
-    if (m.single_type) {
-      x << "  <Grid Name=\"fem\" GridType=\"Collection\" CollectionType=\"Temporal\">\n";
-      for (const auto& [inc, t] : m.written) {
-        std::ostringstream grp;
-        grp << "/increments/" << std::setw(6) << std::setfill('0') << inc;
-        x << "   <Grid Name=\"increment " << inc << "\" GridType=\"Uniform\">\n"
-          << "    <Time Value=\"" << std::setprecision(12) << t << "\"/>\n"
-          << "    <Topology TopologyType=\"" << xdmf_topology(m.type) << "\" NumberOfElements=\""
-          << m.n_elements << "\">\n     <DataItem Dimensions=\"" << m.n_elements << " "
-          << m.nodes_per_element
-          << "\" NumberType=\"Int\" Precision=\"8\" "
-             "Format=\"HDF\">results.h5:/mesh/connectivity</DataItem>\n"
-          << "    </Topology>\n    <Geometry GeometryType=\"XY\">\n     <DataItem Dimensions=\""
-          << m.n_nodes
-          << " 2\" NumberType=\"Float\" Precision=\"8\" "
-             "Format=\"HDF\">results.h5:/mesh/nodes</DataItem>\n"
-          << "    </Geometry>\n"
-          << "    <Attribute Name=\"displacement\" AttributeType=\"Vector\" Center=\"Node\">\n"
-          << "     <DataItem Dimensions=\"" << m.n_nodes
-          << " 2\" NumberType=\"Float\" Precision=\"8\" Format=\"HDF\">results.h5:" << grp.str()
-          << "/displacement</DataItem>\n    </Attribute>\n";
-        for (const auto& f : m.cell_fields) {
-          const bool vec = f == "cauchy_stress";
-          x << "    <Attribute Name=\"" << f << (vec ? " (xx yy xy)" : "") << "\" AttributeType=\""
-            << (vec ? "Vector" : "Scalar") << "\" Center=\"Cell\">\n     <DataItem Dimensions=\""
-            << m.n_elements << (vec ? " 3" : "")
-            << "\" NumberType=\"Float\" Precision=\"8\" Format=\"HDF\">results.h5:" << grp.str()
-            << "/cell/" << f << "</DataItem>\n    </Attribute>\n";
-        }
-        x << "   </Grid>\n";
-      }
-      x << "  </Grid>\n";
-    }
-    x << " </Domain>\n</Xdmf>\n";
-  }
-  for (const char* f : {"results.h5", "history.csv", "results.xdmf"}) {
-    std::error_code ec;
-    std::filesystem::rename(m.tmp(f), m.folder / f, ec);
-    if (ec) throw Error("cannot rename " + m.tmp(f).string() + ": " + ec.message());
-  }
+  // One results.h5 with every increment, then the XDMF pointing to it, then the increment
+  // files go: at every moment the XDMF on disk references complete files.
+  const std::filesystem::path temporary = m.folder / "results.h5.tmp";
+  const hid_t h5 = H5Fcreate(temporary.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
+  if (h5 < 0) throw Error("cannot create " + temporary.string());
+  auto copy = [&](const std::filesystem::path& from, const std::string& object) {
+    const hid_t source = open_quietly(from);
+    if (source < 0) throw Error(from.string() + ": not a readable HDF5 file");
+    const herr_t status =
+        H5Ocopy(source, object.c_str(), h5, object.c_str(), H5P_DEFAULT, H5P_DEFAULT);
+    H5Fclose(source);
+    if (status < 0) throw Error("HDF5: cannot copy " + object + " from " + from.string());
+  };
+  copy(m.mesh_file(), "/mesh");
+  copy(m.mesh_file(), "/gauss");
+  H5Gclose(H5Gcreate2(h5, "increments", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT));
+  for (const auto& [increment, time] : m.written)
+    copy(m.increment_file(increment), "/increments/" + increment_name(increment));
+  commit_file(h5, temporary, m.folder / "results.h5");
+  m.write_xdmf([](int) { return std::string("results.h5"); });
+  std::filesystem::remove_all(m.increments_folder());
 }
 
 }  // namespace femdem::fem

@@ -3,6 +3,7 @@
 // runs the embedded default scene, the quick paper case (workflows/paper-biaxial/quick.yaml).
 #include <unistd.h>
 
+#include <csignal>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
@@ -25,6 +26,19 @@ void top_help() {
                "Two-scale FEMxDEM model of cohesive granular materials.\n\n"
                "commands:\n"
                "  run     run a biaxial-test scene in-process (femdem run --help)\n";
+}
+
+// SIGTERM / SIGINT: finish the Newton iteration under way, checkpoint the last converged
+// increment and exit (docs/restart.md). The handler only sets the flag.
+volatile std::sig_atomic_t stop_signal = 0;
+extern "C" void on_stop_signal(int signal) {
+  stop_signal = signal;
+}
+
+std::string read_text(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw std::runtime_error(path.string() + ": cannot read");
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
 }
 
 // The embedded scene as a file (load_biaxial_scene reads files; it has no relative paths).
@@ -61,6 +75,13 @@ int main(int argc, char** argv) {
       "(increments=, peak_q_over_s2=, ...) to stdout.");
   args.option("--scene", "scene.yaml", "scene file (keys in docs/couple.md) [default: embedded]");
   args.option("--out", "dir", "output folder", "run");
+  args.option("--resume", "dir",
+              "continue the run in this folder from its latest checkpoint (same scene; "
+              "placement and threads may differ; docs/restart.md)");
+  args.option("--checkpoint-every", "N",
+              "write a checkpoint every N increments (0: only on SIGTERM/SIGINT and on "
+              "divergence) to OUT/checkpoints/",
+              "1");
   args.option("--threads", "N",
               "threads for the Gauss-point loop (overrides the scene; 0: all cores)");
   args.option("--exchange", "dir",
@@ -102,15 +123,52 @@ int main(int argc, char** argv) {
   std::filesystem::path default_scene;
   try {
     std::filesystem::path scene_file;
-    if (args.has("--scene")) {
+    // A restart: the scene of the checkpoint, which must not have changed since.
+    std::optional<femdem::couple::Checkpoint> resume;
+    std::filesystem::path out_dir = args.get("--out");
+    if (args.has("--resume")) {
+      out_dir = args.get("--resume");
+      if (femdem::couple::run_complete(out_dir)) {
+        progress.info(out_dir.string() + ": the run is complete, nothing to resume");
+        return 0;
+      }
+      resume = femdem::couple::read_latest_checkpoint(out_dir);
+      if (!resume)
+        throw std::runtime_error(out_dir.string() +
+                                 ": no checkpoint (checkpoints/manifest.txt) to resume from");
+      const std::string scene_path = args.has("--scene")
+                                         ? std::filesystem::absolute(args.get("--scene")).string()
+                                         : resume->scene_path;
+      const std::string text =
+          scene_path.empty() ? std::string(kDefaultScene) : read_text(scene_path);
+      if (text != resume->scene_text)
+        throw std::runtime_error(
+            (scene_path.empty() ? std::string("the embedded default scene") : scene_path) +
+            ": differs from the scene the checkpoint in " + out_dir.string() +
+            " was written with (a restart needs the same scene)");
+      if (!scene_path.empty()) scene_file = scene_path;
+    }
+    if (scene_file.empty() && args.has("--scene")) {
       scene_file = args.get("--scene");
-    } else {
+    } else if (scene_file.empty()) {
       default_scene = write_default_scene();
       scene_file = default_scene;
       progress.info(std::string("no --scene: running the embedded default scene (") +
                     kDefaultSceneName + ")");
     }
     femdem::couple::BiaxialScene scene = femdem::couple::load_biaxial_scene(scene_file);
+    femdem::couple::RunControl control;
+    control.checkpoints = true;
+    {
+      const long long every = args.integer("--checkpoint-every");
+      if (every < 0 || every > 1000000)
+        args.usage_error("--checkpoint-every must be in 0..1000000");
+      control.checkpoint_every = static_cast<int>(every);
+    }
+    control.scene_path =
+        default_scene.empty() ? std::filesystem::absolute(scene_file).string() : "";
+    control.scene_text = default_scene.empty() ? read_text(scene_file) : std::string(kDefaultScene);
+    control.resume = std::move(resume);
     if (!default_scene.empty()) std::filesystem::remove(default_scene);
     if (args.has("--threads")) {
       const long long t = args.integer("--threads");
@@ -164,7 +222,28 @@ int main(int argc, char** argv) {
     placement.point_progress = [&](std::size_t done, std::size_t total) {
       progress.points_in_iteration(static_cast<long long>(done), static_cast<long long>(total));
     };
-    const auto summary = femdem::couple::run_biaxial(scene, args.get("--out"), log, placement);
+    std::signal(SIGTERM, on_stop_signal);
+    std::signal(SIGINT, on_stop_signal);
+    control.stop_requested = [&] {
+      int stop = stop_signal != 0;
+#ifdef FEMDEM_WITH_MPI
+      // mpirun forwards the signal to every rank, but not at the same instant: the ranks agree
+      // at each poll (they all poll at the same iterations) so that they stop together.
+      if (mpi.active) MPI_Allreduce(MPI_IN_PLACE, &stop, 1, MPI_INT, MPI_MAX, MPI_COMM_WORLD);
+#endif
+      return stop != 0;
+    };
+    femdem::couple::BiaxialSummary summary;
+    try {
+      summary = femdem::couple::run_biaxial(scene, out_dir, log, placement, control);
+    } catch (const femdem::couple::RunInterrupted& stopped) {
+      progress.finish();
+      const int signal = stop_signal != 0 ? int(stop_signal) : SIGTERM;
+      std::cerr << "femdem run: " << (signal == SIGINT ? "SIGINT" : "SIGTERM") << ": "
+                << stopped.what() << "; continue with: femdem run --resume " << out_dir.string()
+                << "\n";
+      return 128 + signal;
+    }
     progress.finish();
 #ifdef FEMDEM_WITH_MPI
     if (!placement.write_outputs) return 0;  // rank 0 reports

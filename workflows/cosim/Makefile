@@ -14,18 +14,26 @@ OUT ?= out-quick
 LAUNCH ?= $(MAKE) -s --no-print-directory -f $(CURDIR)/parts.mk BIN=$(BIN) REQUEST={request} PARTS={parts} -j$(JOBS)
 
 .PHONY: quick check clean
-quick: $(OUT)/history.csv
+quick: $(OUT)/done
 
-$(OUT)/history.csv: $(SCENE) $(BIN)/femdem $(BIN)/femdem-rev parts.mk
-	$(BIN)/femdem run --scene $(SCENE) --out $(OUT) --exchange $(OUT)/exchange --parts $(PARTS) \
-	  --threads 1 --launch '$(LAUNCH)' > $(OUT).log
+# A killed run (the machine, the job's time limit, Ctrl-C) leaves a checkpoint: `make` again
+# resumes it (femdem run --resume, docs/restart.md) instead of starting over. The stamp `done`
+# appears only when the run completed. An earlier run that completed is redone from the start
+# (the scene or the tools changed).
+$(OUT)/done: $(SCENE) $(BIN)/femdem $(BIN)/femdem-rev parts.mk
+	@mkdir -p $(OUT)
+	if grep -qs '^complete = false' $(OUT)/checkpoints/manifest.txt; then \
+	  echo "resuming $(OUT) from its latest checkpoint"; resume="--resume $(OUT)"; fi; \
+	$(BIN)/femdem run --scene $(SCENE) --out $(OUT) $$resume --exchange $(OUT)/exchange \
+	  --parts $(PARTS) --threads 1 --launch '$(LAUNCH)' >> $(OUT).log
 	@tail -5 $(OUT).log
+	@touch $@
 
 $(OUT)/in-process/history.csv: $(SCENE) $(BIN)/femdem
 	$(BIN)/femdem run --scene $(SCENE) --out $(OUT)/in-process > $(OUT)/in-process.log
 
 # Identical numbers (all columns but the wall-clock time).
-check: $(OUT)/history.csv $(OUT)/in-process/history.csv
+check: $(OUT)/done $(OUT)/in-process/history.csv
 	cut -d, -f10 --complement $(OUT)/history.csv > $(OUT)/files.csv
 	cut -d, -f10 --complement $(OUT)/in-process/history.csv > $(OUT)/memory.csv
 	cmp $(OUT)/files.csv $(OUT)/memory.csv

@@ -8,9 +8,11 @@
 #include <memory>
 #include <iosfwd>
 #include <optional>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
+#include "femdem/couple/checkpoint.hpp"
 #include "femdem/couple/file_exchange.hpp"
 #include "femdem/couple/rev_material.hpp"
 #include "femdem/dem/rev_config.hpp"
@@ -74,8 +76,30 @@ struct Placement {
   std::function<void(std::size_t done, std::size_t total)> point_progress;
 };
 
+/// Checkpoints, restarts and interruptions of a run (docs/restart.md).
+struct RunControl {
+  bool checkpoints = false;  ///< write checkpoints at all (to out_dir/checkpoints/)
+  int checkpoint_every = 1;  ///< increments between checkpoints (0: only on a stop or divergence)
+  /// Continue from this checkpoint (its solver state, the outputs up to its increment).
+  std::optional<Checkpoint> resume;
+  /// Stored in every checkpoint (a restart checks that the scene is unchanged).
+  std::string scene_text, scene_path;
+  /// Polled after every Newton iteration and increment; true: write a checkpoint of the last
+  /// converged increment and throw RunInterrupted. Under MPI it must answer the same on every
+  /// rank at the same call (reduce a local flag).
+  std::function<bool()> stop_requested;
+};
+
+/// Thrown by run_biaxial when RunControl::stop_requested said so, after the checkpoint.
+struct RunInterrupted : std::runtime_error {
+  RunInterrupted(const std::string& what, int increment)
+      : std::runtime_error(what), increment(increment) {}
+  int increment;  ///< the increment the checkpoint holds
+};
+
 BiaxialSummary run_biaxial(const BiaxialScene& scene, const std::filesystem::path& out_dir,
-                           std::ostream& log, const Placement& placement = {});
+                           std::ostream& log, const Placement& placement = {},
+                           const RunControl& control = {});
 
 /// Current area enclosed by the boundary groups bottom, right, top, left (exact for the
 /// quadratic edges), for epsv = 1 - A/A0.

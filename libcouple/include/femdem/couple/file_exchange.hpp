@@ -39,6 +39,8 @@ class FileExchange final : public PointExchange {
              std::span<PointResult> results) override;
   void committed(std::vector<dem::RevState>& converged) override;
   void gather_states(std::vector<dem::RevState>& converged) override;
+  /// A restart: every point's state becomes its own initial file (initial-q.h5), the base none.
+  void restored(const std::vector<dem::RevState>& converged) override;
   /// Requests written so far.
   long long requests() const { return next_request_; }
 

@@ -55,6 +55,9 @@ class PointExchange {
   virtual void committed(std::vector<dem::RevState>& converged) = 0;
   /// Fill the converged states of the points not owned here (checkpoints need all of them).
   virtual void gather_states(std::vector<dem::RevState>& converged) = 0;
+  /// The material's converged states were replaced (a restart from a checkpoint): `converged`
+  /// holds every point's state. Exchanges that keep states elsewhere take them from here.
+  virtual void restored(const std::vector<dem::RevState>& converged) {}
 };
 
 /// Every point evaluated in this process.

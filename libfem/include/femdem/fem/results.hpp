@@ -1,6 +1,9 @@
 #pragma once
 // Results of a run: results.h5 (HDF5), results.xdmf (XDMF 3 time series for ParaView) and
-// history.csv, each written under a temporary name and renamed when complete.
+// history.csv. Written so that a run killed at any moment leaves readable files: while it runs,
+// each increment's fields are one file increments/NNNNNN.h5 (temporary name, fsync, rename) and
+// the XDMF (rewritten the same way after each increment) references only complete files; at the
+// end they are gathered into results.h5. A restart continues the series (docs/restart.md).
 #include <filesystem>
 #include <memory>
 #include <string>
@@ -21,19 +24,28 @@ StrainInvariants strain_invariants(const Mat2& F, Kinematics kinematics);
 /// Cauchy stress (in-plane) from P: P F^T / J in large strain, sym(P) in small strain.
 Mat2 cauchy_stress(const Mat2& F, const Mat2& P, Kinematics kinematics);
 
+/// fsync of a file (Error naming it if that fails).
+void sync_file(const std::filesystem::path& path);
+/// Writes `text` to path.tmp, flushes it to disk and renames it to path.
+void write_text_atomically(const std::filesystem::path& path, const std::string& text);
+/// The header and the complete rows of a CSV whose first column is an increment number, up to
+/// last_increment (an unterminated last line, i.e. half written, is dropped).
+std::string csv_rows_up_to(const std::string& text, int last_increment);
+
 class ResultsWriter {
  public:
-  /// Creates `folder` and opens the temporary files. `history_groups` get the columns
-  /// <group>_fx, <group>_fy, <group>_ux, <group>_uy.
+  /// Creates `folder` and starts the series. `history_groups` get the columns
+  /// <group>_fx, <group>_fy, <group>_ux, <group>_uy. resume_after >= 0: a restart from that
+  /// increment — the increments and history rows written up to it are kept, later ones dropped.
   ResultsWriter(const std::filesystem::path& folder, const StaticSolver& solver,
-                std::vector<std::string> history_groups);
+                std::vector<std::string> history_groups, int resume_after = -1);
   ~ResultsWriter();
   ResultsWriter(const ResultsWriter&) = delete;
   ResultsWriter& operator=(const ResultsWriter&) = delete;
 
   /// Appends a line to history.csv; with `fields`, also the nodal and Gauss-point fields.
   void write_increment(const StaticSolver& solver, const IncrementReport& report, bool fields);
-  /// Writes the XDMF file and renames every file to its final name.
+  /// Gathers the increments into results.h5 and points the XDMF file to it.
   void finish();
 
  private:
