@@ -19,7 +19,8 @@ FUZZ_SECONDS ?= 60
 # target:runs. A fixed seed and a fixed number of runs make the CI run reproducible (the same
 # inputs every time, as checked here); FUZZ_SECONDS caps each target's time.
 FUZZ_TARGETS := fuzz_rev_config:100000 fuzz_couple_scene:30000 fuzz_fem_scene:20000 \
-                fuzz_gmsh_mesh:700 fuzz_rev_h5:2000 fuzz_exchange_h5:2000
+                fuzz_gmsh_mesh:700 fuzz_rev_h5:2000 fuzz_exchange_h5:2000 \
+                fuzz_checkpoint_h5:2000
 
 .PHONY: all deps configure build test test-fast test-sanitize test-fuzz demo clean format
 

@@ -20,10 +20,27 @@ struct H5Object {
   bool attribute = false;
 };
 
-inline herr_t collect_dataset(hid_t, const char* name, const H5O_info_t* info, void* out) {
+struct AttributeNames {
+  std::vector<H5Object>* objects;
+  std::string group;
+};
+
+inline herr_t collect_attribute(hid_t, const char* name, const H5A_info_t*, void* out) {
+  auto* names = static_cast<AttributeNames*>(out);
+  if (std::string(name) != "format" && std::string(name) != "version")
+    names->objects->push_back({names->group, name, true});
+  return 0;
+}
+
+inline herr_t collect_dataset(hid_t root, const char* name, const H5O_info_t* info, void* out) {
   if (info->type == H5O_TYPE_DATASET)
     static_cast<std::vector<H5Object>*>(out)->push_back({"/", name, false});
   if (info->type == H5O_TYPE_GROUP) {
+    // The attributes the group really has (a checkpoint keeps its scalars as attributes of the
+    // root), then the usual format attributes whether it has them or not.
+    AttributeNames names{static_cast<std::vector<H5Object>*>(out), name};
+    H5Aiterate_by_name(root, name, H5_INDEX_NAME, H5_ITER_INC, nullptr, collect_attribute, &names,
+                       H5P_DEFAULT);
     static_cast<std::vector<H5Object>*>(out)->push_back({name, "format", true});
     static_cast<std::vector<H5Object>*>(out)->push_back({name, "format_version", true});
     static_cast<std::vector<H5Object>*>(out)->push_back({name, "version", true});

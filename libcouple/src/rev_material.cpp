@@ -454,6 +454,10 @@ std::vector<double> RevMaterial::save_state() const {
 void RevMaterial::load_state(std::span<const double> data) {
   std::size_t o = 0;
   if (data.empty()) throw std::runtime_error("RevMaterial state: empty data");
+  // The count comes from a file (a checkpoint): checked before it is converted.
+  if (!(data[0] == static_cast<double>(converged_.size())))
+    throw std::runtime_error("RevMaterial state: " + std::to_string(data[0]) +
+                             " points, the material has " + std::to_string(converged_.size()));
   const auto n = static_cast<std::size_t>(data[o++]);
   std::vector<dem::RevState> states;
   states.reserve(n);

@@ -1,4 +1,5 @@
 // The quasi-static Newton-Raphson solver.
+#include <algorithm>
 #include <iostream>  // before MetisSupport, which forgets it
 #include <Eigen/MetisSupport>
 #include <Eigen/OrderingMethods>
@@ -878,8 +879,10 @@ void StaticSolver::set_state(const SolverState& s) {
   require(s.predictor_dt == 0.0 || s.predictor_du.size() == m.n_dof, "predictor of the wrong size");
   require(std::isfinite(s.time) && s.increments >= 0 && std::isfinite(s.stage_time) &&
               s.stage_time >= 0 && (s.stage_name.empty() || s.next_dt > 0) && s.cuts >= 0 &&
-              s.solution.allFinite(),
-          "non-finite or negative time, step or solution");
+              s.solution.allFinite() && s.reaction_force.allFinite() &&
+              std::all_of(s.F.begin(), s.F.end(), [](const Mat2& F) { return F.allFinite(); }) &&
+              std::all_of(s.P.begin(), s.P.end(), [](const Mat2& P) { return P.allFinite(); }),
+          "non-finite or negative time, step, solution, F or P");
   for (std::size_t b = 0; b < m.blocks.size(); ++b)
     m.blocks[b].model->load_state(s.material_states[b]);
   m.time = s.time;
