@@ -425,6 +425,31 @@ void RevMaterial::evaluate(std::span<const fem::Mat2> F_trial, std::span<fem::Ma
                                    trial_results_[q].failure);
 }
 
+std::vector<fem::PointNote> RevMaterial::trial_notes() const {
+  std::vector<fem::PointNote> notes;
+  for (std::size_t q = 0; q < trial_results_.size(); ++q) {
+    const PointResult& r = trial_results_[q];
+    if (!r.failure.empty()) {
+      notes.push_back({q, "REV failed: " + r.failure});
+      continue;
+    }
+    std::string note;
+    // Only the max_relax_steps cap: the relax_per_deform_step cap is reached by design at small
+    // increments.
+    if (options_.max_relax_steps > 0 && r.relax_steps >= options_.max_relax_steps)
+      note = "relaxation not settled: " + std::to_string(r.relax_steps) +
+             " steps, the cap max_relax_steps = " + std::to_string(options_.max_relax_steps);
+    // Fewer than 2 contacts per grain cannot carry a stress: the REV has come apart (a gas).
+    if (std::isfinite(r.coordination) && r.coordination < 2.0) {
+      char text[96];
+      std::snprintf(text, sizeof text, "contact network lost (coordination %.2f)", r.coordination);
+      note += (note.empty() ? "" : "; ") + std::string(text);
+    }
+    if (!note.empty()) notes.push_back({q, std::move(note)});
+  }
+  return notes;
+}
+
 void RevMaterial::commit() {
   // Only owned points have a trial state here; the others live where they were evaluated.
   for (std::size_t q : exchange_->owned(converged_.size())) converged_[q] = trial_[q];

@@ -1,4 +1,5 @@
 #include <algorithm>
+#include <optional>
 
 #include "femdem/fem/material.hpp"
 
@@ -35,10 +36,21 @@ void PointwiseMaterial::evaluate(std::span<const Mat2> F, std::span<Mat2> P, std
   if (want_tangent && A.size() != n_points_)
     throw Error("material '" + name() + "': tangent requested without room for it");
   const std::size_t m = law_->state_size();
+  notes_.clear();
+  // A failing point does not stop the loop: the others are still evaluated so that the notes
+  // name every point that failed; the first failure is then rethrown as before.
+  std::optional<EvaluationFailure> first_failure;
   for (std::size_t q = 0; q < n_points_; ++q) {
-    law_->evaluate(F[q], std::span<const double>(converged_.data() + q * m, m), P[q],
-                   want_tangent ? &A[q] : nullptr, std::span<double>(trial_.data() + q * m, m));
+    try {
+      law_->evaluate(F[q], std::span<const double>(converged_.data() + q * m, m), P[q],
+                     want_tangent ? &A[q] : nullptr, std::span<double>(trial_.data() + q * m, m));
+      if (!P[q].allFinite()) notes_.push_back({q, "non-finite stress"});
+    } catch (const EvaluationFailure& failure) {
+      notes_.push_back({q, failure.what()});
+      if (!first_failure) first_failure = failure;
+    }
   }
+  if (first_failure) throw *first_failure;
 }
 
 void PointwiseMaterial::commit() {

@@ -36,6 +36,24 @@ std::string to_string(NewtonStrategy s) {
   return "?";
 }
 
+std::string to_string(AttemptFailure reason) {
+  switch (reason) {
+    case AttemptFailure::max_iterations:
+      return "max_iterations reached";
+    case AttemptFailure::residual_growing:
+      return "residual growing";
+    case AttemptFailure::non_finite:
+      return "non-finite residual or correction";
+    case AttemptFailure::line_search_failed:
+      return "line search failed";
+    case AttemptFailure::factorization_failed:
+      return "factorization failed";
+    case AttemptFailure::material_failure:
+      return "material evaluation failure";
+  }
+  return "?";
+}
+
 namespace {
 
 using Clock = std::chrono::steady_clock;
@@ -103,6 +121,18 @@ struct StaticSolver::Impl {
   // Set by set_state(): the next run_stage() of this stage continues it.
   bool resume_pending = false;
   std::vector<double> resume_tangent;
+
+  // For the divergence diagnosis only (never read on a converging path, not part of the state):
+  // the failed attempts of the increment in progress, and what newton() left of the last one.
+  std::vector<FailedAttempt> failed_attempts;
+  FailedAttempt attempt_failure;
+  std::vector<IterationReport> attempt_history;
+  Eigen::VectorXd attempt_residual;          // free residual where it stopped (empty: none)
+  std::vector<FlaggedPoint> attempt_points;  // the materials' notes at the failure
+  // Per block: evaluated by the last assemble() (a block not reached has stale notes).
+  std::vector<char> block_evaluated;
+  // Global points with a non-finite stress found by the last assemble().
+  std::vector<std::size_t> non_finite_points;
 
   // Stage data.
   const Stage* stage = nullptr;
@@ -418,7 +448,10 @@ struct StaticSolver::Impl {
   void assemble(const Eigen::VectorXd& w, double tau, bool tangent, Eigen::VectorXd& fint,
                 Eigen::VectorXd& fext) {
     const auto request = tangent ? TangentRequest::consistent : TangentRequest::none;
-    for (auto& b : blocks) {
+    block_evaluated.assign(blocks.size(), 0);
+    non_finite_points.clear();
+    for (std::size_t bi = 0; bi < blocks.size(); ++bi) {
+      auto& b = blocks[bi];
       std::size_t k = 0;
       for (int e : b.elements) {
         const auto& dofs = element_dofs(e);
@@ -428,13 +461,20 @@ struct StaticSolver::Impl {
         for (std::size_t q = 0; q < g.weight.size(); ++q)
           b.F[k++] = detail::deformation_gradient(g, int(q), ue);
       }
+      block_evaluated[bi] = 1;  // before the call: its notes describe this call, even if it throws
       b.model->evaluate(b.F, b.P, tangent ? std::span<Mat4>(b.A) : std::span<Mat4>(), request);
       for (std::size_t i = 0; i < b.points.size(); ++i) {
-        if (!b.P[i].allFinite())
-          throw EvaluationFailure("material '" + b.model->name() +
-                                  "' returned a non-finite stress");
+        if (!b.P[i].allFinite()) non_finite_points.push_back(b.points[i]);
         F_trial[b.points[i]] = b.F[i];
         P_trial[b.points[i]] = b.P[i];
+      }
+      if (!non_finite_points.empty()) {
+        const std::size_t p = non_finite_points.front();
+        const int e = element_of_point[p];
+        throw EvaluationFailure("material '" + b.model->name() +
+                                "' returned a non-finite stress (element " +
+                                std::to_string(mesh.elements[e].id) + ", Gauss point " +
+                                std::to_string(p - offsets[e]) + ")");
       }
     }
     fint.setZero(n_dof);
@@ -580,6 +620,13 @@ struct StaticSolver::Impl {
     if (last_dt > 0) w += (dt / last_dt) * last_du;
     apply_prescribed(w, tau_new);
     report.history.clear();
+    // Every failure path records why (for the diagnosis if the step ends below its minimum):
+    // `last` is the iteration where it stopped, `residual` the free residual there, if any.
+    auto fail = [&](AttemptFailure reason, const IterationReport* last,
+                    const Eigen::VectorXd* residual, std::string message) {
+      record_failure(dt, reason, report.history, last, residual, std::move(message));
+      return false;
+    };
     try {
       auto t0 = Clock::now();
       bool have_tangent = wants_tangent(0);
@@ -599,7 +646,8 @@ struct StaticSolver::Impl {
         const bool energy_ok =
             options.energy_tolerance <= 0 || it == 0 ||
             report.history.back().energy_norm <= options.energy_tolerance * std::max(energy0, 0.0);
-        if (!std::isfinite(ir.residual_norm)) return false;
+        if (!std::isfinite(ir.residual_norm))
+          return fail(AttemptFailure::non_finite, &ir, &R, "non-finite residual");
         if (residual_ok && energy_ok) {
           report.iterations = it;
           report.history.push_back(ir);
@@ -609,11 +657,13 @@ struct StaticSolver::Impl {
         if (it >= options.max_iterations) {
           report.history.push_back(ir);
           log(ir, false);
-          return false;
+          return fail(AttemptFailure::max_iterations, &ir, &R,
+                      "max_iterations = " + std::to_string(options.max_iterations) + " reached");
         }
         if (it > 2 &&
             ir.residual_norm > 1e10 * std::max(report.history[0].residual_norm, ir.reference_force))
-          return false;
+          return fail(AttemptFailure::residual_growing, &ir, &R,
+                      "|R| grew by more than 1e10 over the first iteration's");
         if (have_tangent) {
           const bool eigen_metis = options.ordering == SparseOrdering::eigen_metis;
           if (!analyzed) {
@@ -626,18 +676,23 @@ struct StaticSolver::Impl {
           eigen_metis ? lu_eigen_metis.factorize(K) : lu.factorize(K);
           if ((eigen_metis ? lu_eigen_metis.info() : lu.info()) != Eigen::Success) {
             factorized = false;
-            return false;
+            return fail(AttemptFailure::factorization_failed, &ir, &R,
+                        "SparseLU could not factorize the tangent (singular)");
           }
           factorized = true;
           ir.factorization_seconds = seconds_since(t0);
         }
-        if (!factorized) return false;
+        if (!factorized)
+          return fail(AttemptFailure::factorization_failed, &ir, &R,
+                      "no factorized tangent to reuse (an earlier factorization failed)");
         t0 = Clock::now();
         const Eigen::VectorXd du_free = options.ordering == SparseOrdering::eigen_metis
                                             ? Eigen::VectorXd(lu_eigen_metis.solve(-R))
                                             : Eigen::VectorXd(lu.solve(-R));
         ir.solve_seconds = seconds_since(t0);
-        if (!du_free.allFinite()) return false;
+        if (!du_free.allFinite())
+          return fail(AttemptFailure::non_finite, &ir, &R,
+                      "the linear solve gave a non-finite correction");
         ir.energy_norm = std::abs(du_free.dot(R));
         if (it == 0) energy0 = ir.energy_norm;
         Eigen::VectorXd du = Eigen::VectorXd::Zero(n_dof);
@@ -648,6 +703,7 @@ struct StaticSolver::Impl {
         const bool next_tangent = wants_tangent(it + 1);
         double s = 1.0;
         Eigen::VectorXd w_try, R_try;
+        std::string trial_failure;  // why the last trial could not be evaluated
         t0 = Clock::now();
         for (int ls = 0;; ++ls) {
           w_try = w + s * du;
@@ -656,12 +712,21 @@ struct StaticSolver::Impl {
             assemble(w_try, tau_new, next_tangent, fint, fext);
             R_try = free_part(fint - fext);
             ok = R_try.allFinite();
-          } catch (const EvaluationFailure&) {
+            if (!ok) trial_failure = "non-finite residual";
+          } catch (const EvaluationFailure& e) {
             ok = false;
+            trial_failure = e.what();
           }
           const bool decrease = ok && R_try.norm() <= ir.residual_norm;
           if (decrease || (ok && (!options.line_search || ls >= options.line_search_max))) break;
-          if (!ok && (!options.line_search || ls >= options.line_search_max)) return false;
+          if (!ok && (!options.line_search || ls >= options.line_search_max)) {
+            ir.step = s;
+            return fail(
+                AttemptFailure::line_search_failed, &ir, &R,
+                (options.line_search ? "every trial step down to " + std::to_string(s) + " failed: "
+                                     : "the Newton update failed (line search off): ") +
+                    trial_failure);
+          }
           s *= 0.5;
         }
         assembly_time = seconds_since(t0);
@@ -674,8 +739,127 @@ struct StaticSolver::Impl {
       }
     } catch (const EvaluationFailure& e) {
       if (options.log) *options.log << "    evaluation failed: " << e.what() << "\n";
-      return false;
+      return fail(AttemptFailure::material_failure, nullptr, nullptr, e.what());
     }
+  }
+
+  // Keeps what the diagnosis needs of a failed attempt (cheap: copies and the materials' notes,
+  // only on failure paths).
+  void record_failure(double dt, AttemptFailure reason, const std::vector<IterationReport>& history,
+                      const IterationReport* last, const Eigen::VectorXd* residual,
+                      std::string message) {
+    attempt_history = history;
+    if (last && (attempt_history.empty() || attempt_history.back().iteration != last->iteration))
+      attempt_history.push_back(*last);
+    attempt_failure = FailedAttempt{};
+    attempt_failure.dt = dt;
+    attempt_failure.reason = reason;
+    attempt_failure.iterations = last ? last->iteration : 0;
+    attempt_failure.residual_ratio =
+        last ? last->residual_norm / std::max(last->reference_force, 1e-300)
+             : std::numeric_limits<double>::quiet_NaN();
+    attempt_failure.message = std::move(message);
+    if (residual)
+      attempt_residual = *residual;
+    else
+      attempt_residual.resize(0);
+    attempt_points = flagged_points();
+    attempt_failure.flagged_points = attempt_points.size();
+  }
+
+  // The materials' notes of the last assemble(), mapped to elements and Gauss points, plus the
+  // non-finite stresses the solver found itself (for models that do not note them).
+  std::vector<FlaggedPoint> flagged_points() const {
+    std::vector<FlaggedPoint> flagged;
+    std::vector<char> noted(element_of_point.size(), 0);
+    auto add = [&](std::size_t p, const std::string& material, std::string note) {
+      const int e = element_of_point[p];
+      FlaggedPoint f;
+      f.element = e;
+      f.element_id = mesh.elements[e].id;
+      f.point = static_cast<int>(p - offsets[e]);
+      f.global_point = p;
+      f.position = reference_position(p);
+      f.material = material;
+      f.note = std::move(note);
+      flagged.push_back(std::move(f));
+      noted[p] = 1;
+    };
+    for (std::size_t bi = 0; bi < blocks.size(); ++bi) {
+      if (bi >= block_evaluated.size() || !block_evaluated[bi]) continue;
+      const auto& b = blocks[bi];
+      for (PointNote& n : b.model->trial_notes())
+        if (n.point < b.points.size()) add(b.points[n.point], b.model->name(), std::move(n.note));
+    }
+    for (std::size_t p : non_finite_points)
+      if (!noted[p])
+        add(p, blocks[block_of_element[element_of_point[p]]].model->name(),
+            "non-finite stress (found by the solver)");
+    std::stable_sort(flagged.begin(), flagged.end(),
+                     [](const FlaggedPoint& a, const FlaggedPoint& b) {
+                       return a.global_point < b.global_point;
+                     });
+    return flagged;
+  }
+
+  Vec2 reference_position(std::size_t point) const {
+    const int e = element_of_point[point];
+    const int q = static_cast<int>(point - offsets[e]);
+    Vec2 x = Vec2::Zero();
+    const auto& nodes = mesh.elements[e].nodes;
+    for (std::size_t a = 0; a < nodes.size(); ++a) x += geometry[e].N[q](a) * mesh.nodes[nodes[a]];
+    return x;
+  }
+
+  // The nodes with the largest free residual of the last attempt (non-finite ones first).
+  std::vector<ResidualNode> largest_residuals(std::size_t count) const {
+    std::vector<ResidualNode> nodes;
+    if (attempt_residual.size() != n_free) return nodes;
+    std::vector<double> size_of;
+    for (std::size_t n = 0; n < mesh.nodes.size(); ++n) {
+      ResidualNode r;
+      bool any_free = false;
+      for (int c = 0; c < 2; ++c) {
+        const int f = free_of_dof[2 * n + c];
+        if (f < 0) continue;
+        any_free = true;
+        r.residual(c) = attempt_residual(f);
+      }
+      if (!any_free) continue;
+      r.node = static_cast<int>(n);
+      r.node_id = n < mesh.node_ids.size() ? mesh.node_ids[n] : n;
+      r.position = mesh.nodes[n];
+      nodes.push_back(r);
+      const double size = r.residual.norm();
+      size_of.push_back(std::isfinite(size) ? size : std::numeric_limits<double>::infinity());
+    }
+    std::vector<std::size_t> order(nodes.size());
+    for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+    const std::size_t kept = std::min(count, order.size());
+    std::partial_sort(order.begin(), order.begin() + kept, order.end(),
+                      [&](std::size_t a, std::size_t b) {
+                        return size_of[a] > size_of[b] || (size_of[a] == size_of[b] && a < b);
+                      });
+    std::vector<ResidualNode> largest;
+    for (std::size_t i = 0; i < kept; ++i) largest.push_back(nodes[order[i]]);
+    return largest;
+  }
+
+  DivergenceDiagnosis diagnose(const Stage& s, double nominal, double min_dt) const {
+    DivergenceDiagnosis d;
+    d.stage = s.name;
+    d.converged_time = time;
+    d.stage_time = stage_tau;
+    d.converged_increments = increments;
+    d.nominal_dt = nominal;
+    d.min_dt = min_dt;
+    d.cut_factor = options.cut_factor;
+    d.next_dt = next_dt;
+    d.attempts = failed_attempts;
+    d.last_history = attempt_history;
+    d.largest_residuals = largest_residuals(5);
+    d.points = attempt_points;
+    return d;
   }
 
   // Analysis and factorization of K as it is (a restart of NewtonStrategy::initial).
@@ -778,6 +962,7 @@ void StaticSolver::run_stage(const Stage& stage, const IncrementCallback& on_con
     m.stage_cuts = 0;
     m.last_dt = 0.0;  // no predictor across stages: the loading changes
   }
+  m.failed_attempts.clear();
   m.stage_name = stage.name;
   m.setup_stage(stage);
   if (resume && !m.resume_tangent.empty()) {
@@ -814,6 +999,7 @@ void StaticSolver::run_stage(const Stage& stage, const IncrementCallback& on_con
       report.dt = dt;
       report.cuts = m.stage_cuts;
       m.stage_cuts = 0;
+      m.failed_attempts.clear();
       // The next step size is decided before the callback, so that a state() taken there
       // continues with it.
       m.next_dt = report.iterations <= m.options.easy_iterations
@@ -821,15 +1007,13 @@ void StaticSolver::run_stage(const Stage& stage, const IncrementCallback& on_con
                       : dt;
       if (on_converged) on_converged(report);
     } else {
+      m.failed_attempts.push_back(m.attempt_failure);
       ++m.stage_cuts;
       m.next_dt = dt * m.options.cut_factor;
       if (m.options.log)
-        *m.options.log << "  not converged: cutting the step to " << m.next_dt << "\n";
-      if (m.next_dt < min_dt)
-        throw Error("stage '" + stage.name +
-                    "': no convergence at t = " + std::to_string(m.time + m.next_dt) +
-                    " even with dt = " + std::to_string(m.next_dt) +
-                    " (below min_step_fraction of the nominal increment)");
+        *m.options.log << "  not converged (" << to_string(m.attempt_failure.reason)
+                       << "): cutting the step to " << m.next_dt << "\n";
+      if (m.next_dt < min_dt) throw DivergenceError(m.diagnose(stage, nominal, min_dt));
     }
   }
   m.stage_name.clear();  // done: a state() from now on is between stages

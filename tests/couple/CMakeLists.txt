@@ -2,6 +2,11 @@ add_executable(test_couple test_rev_material.cpp test_placement.cpp)
 target_link_libraries(test_couple PRIVATE femdem::couple femdem_catch_main)
 add_test(NAME couple.rev_material COMMAND test_couple)
 set_tests_properties(couple.rev_material PROPERTIES TIMEOUT 600)
+# A REV law forced to fail: step cutting and the divergence diagnosis (seconds).
+add_executable(test_couple_divergence test_rev_divergence.cpp)
+target_link_libraries(test_couple_divergence PRIVATE femdem::couple femdem_catch_main)
+add_test(NAME couple.divergence COMMAND test_couple_divergence)
+set_tests_properties(couple.divergence PROPERTIES TIMEOUT 120)
 
 # The driver: help, a refused scene (the file and the key named), a tiny end-to-end run.
 set(data ${CMAKE_CURRENT_SOURCE_DIR}/data)

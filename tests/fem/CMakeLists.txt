@@ -10,6 +10,7 @@ set(fem_tests
   test_fem_scene
   test_fem_softening
   test_fem_restart
+  test_fem_divergence
 )
 foreach(t ${fem_tests})
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${t}.cpp)

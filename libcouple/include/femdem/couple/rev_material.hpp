@@ -131,6 +131,11 @@ class RevMaterial final : public fem::MaterialModel {
   /// from the worker threads, one call at a time (for progress displays).
   using PointProgress = std::function<void(std::size_t done, std::size_t total)>;
   void set_point_progress(PointProgress progress) { point_progress_ = std::move(progress); }
+  /// Points of the last evaluate() that misbehaved (for the solver's divergence diagnosis): a
+  /// failure (its message), a relaxation stopped at max_relax_steps (not settled), a contact
+  /// network fallen apart (coordination below 2). From trial_results(), so valid on every
+  /// process under any exchange; not collective.
+  std::vector<fem::PointNote> trial_notes() const override;
   /// Results of the last evaluate() (all points).
   const std::vector<PointResult>& trial_results() const { return trial_results_; }
   /// Converged state of point q, valid only for points evaluated in this process.

@@ -18,6 +18,14 @@ enum class TangentRequest {
   consistent  ///< the consistent tangent A = dP/dF of the trial response
 };
 
+/// A point of a MaterialModel that misbehaved in the last evaluate(), and how (for the
+/// solver's divergence diagnosis). `point` is the index within the model (the block order the
+/// solver evaluates in).
+struct PointNote {
+  std::size_t point = 0;
+  std::string note;
+};
+
 /// A batch of material points. All trial evaluations start from the converged states, so a
 /// rejected Newton iteration or increment is simply followed by another evaluate().
 class MaterialModel {
@@ -41,6 +49,10 @@ class MaterialModel {
   virtual std::vector<std::string> output_names() const { return {}; }
   /// Values of one output field for every point, from the converged states.
   virtual void output(std::string_view field, std::span<double> values) const;
+  /// Notes of the last evaluate() (also one that threw) for the points that misbehaved: a
+  /// failure, an unsettled internal iteration, ... Only read when the solver gives up, so it may
+  /// be computed on demand; empty by default.
+  virtual std::vector<PointNote> trial_notes() const { return {}; }
 };
 
 /// A law evaluated one point at a time with an explicit, copyable state (a fixed number of
@@ -74,11 +86,15 @@ class PointwiseMaterial final : public MaterialModel {
   std::vector<std::string> output_names() const override { return law_->output_names(); }
   void output(std::string_view field, std::span<double> values) const override;
   const PointwiseLaw& law() const { return *law_; }
+  /// The points of the last evaluate() whose law threw EvaluationFailure (its message) or
+  /// returned a non-finite stress.
+  std::vector<PointNote> trial_notes() const override { return notes_; }
 
  private:
   std::shared_ptr<const PointwiseLaw> law_;
   std::size_t n_points_ = 0;
   std::vector<double> converged_, trial_;
+  std::vector<PointNote> notes_;
 };
 
 }  // namespace femdem::fem

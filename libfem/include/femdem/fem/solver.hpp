@@ -99,6 +99,79 @@ struct SolverState {
   std::vector<double> factorized_tangent;
 };
 
+/// Why one increment attempt failed (the solver then cuts the step).
+enum class AttemptFailure {
+  max_iterations,        ///< max_iterations reached without convergence
+  residual_growing,      ///< |R| grew by 1e10 over the first iteration's
+  non_finite,            ///< non-finite residual or Newton correction
+  line_search_failed,    ///< no trial of the line search could be evaluated
+  factorization_failed,  ///< the tangent could not be factorized (singular)
+  material_failure       ///< a material threw EvaluationFailure at the attempt's start
+};
+std::string to_string(AttemptFailure reason);
+
+/// One failed attempt of the increment that could not be completed.
+struct FailedAttempt {
+  double dt = 0.0;  ///< the step tried
+  AttemptFailure reason = AttemptFailure::max_iterations;
+  int iterations = 0;              ///< Newton iterations done (corrections solved)
+  double residual_ratio = 0.0;     ///< the last |R|/ref of the attempt (NaN if none was computed)
+  std::string message;             ///< the material's message, or what failed, in words
+  std::size_t flagged_points = 0;  ///< Gauss points with a material note at the failure
+};
+
+/// A node with a large residual in the last attempt (free displacement DOFs only).
+struct ResidualNode {
+  int node = 0;                  ///< index into Mesh::nodes
+  std::size_t node_id = 0;       ///< Mesh::node_ids (the gmsh tag)
+  Vec2 position = Vec2::Zero();  ///< reference position
+  Vec2 residual = Vec2::Zero();  ///< f_int - f_ext on the free components (0 on prescribed ones)
+};
+
+/// A Gauss point whose material reported trouble (MaterialModel::trial_notes()) in the last
+/// attempt.
+struct FlaggedPoint {
+  int element = 0;               ///< index into Mesh::elements
+  std::size_t element_id = 0;    ///< Element::id
+  int point = 0;                 ///< Gauss point index within the element
+  std::size_t global_point = 0;  ///< index in deformation_gradients() / stresses()
+  Vec2 position = Vec2::Zero();  ///< reference position
+  std::string material;          ///< MaterialModel::name()
+  std::string note;
+};
+
+/// Why run_stage gave up: what was tried for the increment that could not be completed, and
+/// where the last attempt went wrong (docs/fem.md, "Newton divergence").
+struct DivergenceDiagnosis {
+  std::string stage;
+  double converged_time = 0.0;   ///< time of the last converged state (the solver's state now)
+  double stage_time = 0.0;       ///< tau reached in the stage
+  int converged_increments = 0;  ///< over all stages
+  double nominal_dt = 0.0, min_dt = 0.0, cut_factor = 0.0;
+  double next_dt = 0.0;  ///< the cut step, below min_dt, that was not tried
+  /// Every attempt of this increment, in order (the dt sequence: each cut_factor times the
+  /// previous; attempts before a set_state() restart are not included).
+  std::vector<FailedAttempt> attempts;
+  std::vector<IterationReport> last_history;    ///< Newton iterations of the last attempt
+  std::vector<ResidualNode> largest_residuals;  ///< at most 5, largest |residual| first
+  std::vector<FlaggedPoint> points;             ///< the Gauss points flagged in the last attempt
+};
+
+/// Thrown by run_stage when the step falls below min_step_fraction of the nominal one; the
+/// solver's state is then the last converged one. what() is a one-paragraph summary starting
+/// "stage '<name>': no convergence at t = ...".
+class DivergenceError : public Error {
+ public:
+  explicit DivergenceError(DivergenceDiagnosis diagnosis);
+  const DivergenceDiagnosis& diagnosis() const { return *diagnosis_; }
+
+ private:
+  std::shared_ptr<const DivergenceDiagnosis> diagnosis_;  // shared: exceptions are copied
+};
+
+/// A readable multi-line account: what happened, where (nodes, Gauss points), what to change.
+std::string format_diagnosis(const DivergenceDiagnosis& diagnosis);
+
 /// Which material model serves a 2D physical group.
 struct MaterialAssignment {
   std::string group;
@@ -119,8 +192,8 @@ class StaticSolver {
   StaticSolver& operator=(const StaticSolver&) = delete;
 
   using IncrementCallback = std::function<void(const IncrementReport&)>;
-  /// Runs a stage from the current state. Throws Error if the step has to be cut below
-  /// min_step_fraction; the state is then the last converged one. After set_state() of a
+  /// Runs a stage from the current state. Throws DivergenceError if the step has to be cut
+  /// below min_step_fraction; the state is then the last converged one. After set_state() of a
   /// state taken inside a stage of the same name, continues that stage where it was.
   void run_stage(const Stage& stage, const IncrementCallback& on_converged = {});
 
