@@ -364,10 +364,16 @@ BiaxialSummary run_biaxial(const BiaxialScene& scene, const std::filesystem::pat
     });
   } catch (const StopInIteration&) {
     throw interrupted();
-  } catch (const fem::Error&) {
-    // No convergence even with the smallest step: keep the last converged state for a look or
-    // a restart with other settings.
+  } catch (const fem::DivergenceError& divergence) {
+    // No convergence even with the smallest step: keep the last converged state (for a look, or
+    // a restart once the scene's settings are changed) and say what went wrong where.
     if (control.checkpoints && checkpointed != solver.increments()) checkpoint();
+    if (placement.write_outputs) {
+      fem::write_text_atomically(out_dir / "diagnosis.txt",
+                                 fem::format_diagnosis(divergence.diagnosis()));
+      log << "no convergence: diagnosis in " << (out_dir / "diagnosis.txt").string()
+          << (control.checkpoints ? ", the last converged increment in checkpoints/" : "") << "\n";
+    }
     throw;
   }
   if (fields) fields->finish();

@@ -12,3 +12,10 @@ add_test(NAME restart.kill_resume
 # workflow: it runs femdem and make end to end (not in the sanitizer pass).
 set_tests_properties(restart.kill_resume PROPERTIES TIMEOUT 900 LABELS "restart;workflow"
   PASS_REGULAR_EXPRESSION "resumed to the uninterrupted run's numbers exactly")
+
+# A forced Newton divergence: the step cutting, the diagnosis and the checkpoint it leaves.
+add_test(NAME restart.divergence_diagnosis
+  COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/diverge_resume.sh $<TARGET_FILE:femdem>
+          ${CMAKE_CURRENT_SOURCE_DIR}/data ${CMAKE_CURRENT_BINARY_DIR}/diverge)
+set_tests_properties(restart.divergence_diagnosis PROPERTIES TIMEOUT 300 LABELS "restart;unit"
+  PASS_REGULAR_EXPRESSION "resumed with fixed settings")

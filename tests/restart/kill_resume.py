@@ -135,6 +135,11 @@ def resume_args(run, threads):
     return ["--resume", run, "--scene", SCENE, "--threads", str(threads)]
 
 
+# The kill moments are fractions of the uninterrupted run's wall time T, measured first: the test
+# means the same on a fast idle machine and a slow loaded one.
+T = 1.0
+
+
 def scenario_kill(reference, rng):
     run = os.path.join(WORK, "kill")
     shutil.rmtree(run, ignore_errors=True)
@@ -145,7 +150,7 @@ def scenario_kill(reference, rng):
         args = (resume_args(run, threads) if os.path.exists(manifest)
                 else ["--scene", SCENE, "--out", run, "--threads", str(threads)])
         process = start([FEMDEM, "run", "--quiet"] + args)
-        delay = rng.uniform(0.4, 1.2)
+        delay = rng.uniform(0.2, 0.6) * T
         try:
             process.wait(timeout=delay)
         except subprocess.TimeoutExpired:
@@ -189,7 +194,7 @@ def scenario_sigterm(reference, rng):
     run = os.path.join(WORK, "sigterm")
     shutil.rmtree(run, ignore_errors=True)
     process = start([FEMDEM, "run", "--quiet", "--scene", SCENE, "--out", run])
-    time.sleep(rng.uniform(0.8, 1.6))
+    time.sleep(rng.uniform(0.3, 0.6) * T)
     process.send_signal(signal.SIGTERM)
     _, stderr = process.communicate(timeout=120)
     print(f"  sigterm: exit {process.returncode}: {stderr.strip()}")
@@ -212,7 +217,13 @@ def scenario_make(rng):
             f"BUILD={os.path.dirname(BIN)}", f"SCENE={scene}", f"OUT={out}", "PARTS=2", "JOBS=2"]
     subprocess.run(make[:4] + ["clean"] + make[5:], check=True)
     process = start(make, group=True)
-    delay = rng.uniform(2.5, 5.5)
+    # Killed a random moment after its first checkpoint (the file-based run's speed depends on
+    # process start-up far more than the in-process one's).
+    manifest = os.path.join(out, "checkpoints", "manifest.txt")
+    t0 = time.time()
+    while process.poll() is None and not os.path.exists(manifest):
+        time.sleep(0.02)
+    delay = rng.uniform(0.0, 0.3)
     try:
         process.wait(timeout=delay)
         check(False, "make: the workflow finished before it could be killed")
@@ -220,7 +231,7 @@ def scenario_make(rng):
         os.killpg(process.pid, signal.SIGKILL)
         process.wait()
     increment = readable(out)
-    print(f"  make: killed after {delay:.2f} s, latest checkpoint: increment {increment}")
+    print(f"  make: killed after {time.time() - t0:.2f} s, latest checkpoint: increment {increment}")
     result = subprocess.run(make, capture_output=True, text=True, timeout=600)
     check(result.returncode == 0, f"make: the re-run failed: {result.stderr}")
     compare(out, reference, "make", cosim=True)
@@ -230,11 +241,13 @@ def main():
     os.makedirs(WORK, exist_ok=True)
     reference = os.path.join(WORK, "reference")
     shutil.rmtree(reference, ignore_errors=True)
+    global T
     t0 = time.time()
     result = run_to_end(["--scene", SCENE, "--out", reference])
     if result.returncode != 0:
         sys.exit("the uninterrupted run failed: " + result.stderr)
-    print(f"reference run: {time.time() - t0:.1f} s,",
+    T = time.time() - t0
+    print(f"reference run: {T:.1f} s,",
           len(csv_rows(os.path.join(reference, "history.csv"))) - 1, "rows")
     rng = random.Random(7)
     scenarios = {

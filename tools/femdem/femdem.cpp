@@ -82,6 +82,10 @@ int main(int argc, char** argv) {
               "write a checkpoint every N increments (0: only on SIGTERM/SIGINT and on "
               "divergence) to OUT/checkpoints/",
               "1");
+  args.flag("--scene-changed",
+            "with --resume: accept a scene that differs from the checkpoint's (e.g. other Newton "
+            "or relaxation settings after a divergence; the numbers then differ from an "
+            "uninterrupted run)");
   args.option("--threads", "N",
               "threads for the Gauss-point loop (overrides the scene; 0: all cores)");
   args.option("--exchange", "dir",
@@ -141,11 +145,13 @@ int main(int argc, char** argv) {
                                          : resume->scene_path;
       const std::string text =
           scene_path.empty() ? std::string(kDefaultScene) : read_text(scene_path);
-      if (text != resume->scene_text)
+      if (text != resume->scene_text && args.has_flag("--scene-changed"))
+        progress.info("restart with a changed scene (--scene-changed)");
+      else if (text != resume->scene_text)
         throw std::runtime_error(
             (scene_path.empty() ? std::string("the embedded default scene") : scene_path) +
             ": differs from the scene the checkpoint in " + out_dir.string() +
-            " was written with (a restart needs the same scene)");
+            " was written with (a restart needs the same scene, or --scene-changed)");
       if (!scene_path.empty()) scene_file = scene_path;
     }
     if (scene_file.empty() && args.has("--scene")) {
@@ -243,6 +249,15 @@ int main(int argc, char** argv) {
                 << stopped.what() << "; continue with: femdem run --resume " << out_dir.string()
                 << "\n";
       return 128 + signal;
+    } catch (const femdem::fem::DivergenceError& divergence) {
+      progress.finish();
+      const std::string what = divergence.what();
+      std::cerr << "femdem run: " << what.substr(0, what.find(';')) << "\nfemdem run: diagnosis in "
+                << (out_dir / "diagnosis.txt").string() << "; the last converged increment is in "
+                << (out_dir / "checkpoints").string()
+                << " (change the scene, then femdem run --resume " << out_dir.string()
+                << " --scene-changed)\n";
+      return 1;
     }
     progress.finish();
 #ifdef FEMDEM_WITH_MPI
