@@ -1,6 +1,7 @@
 #include "femdem/fem/mesh.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <numeric>
 
 namespace femdem::fem {
@@ -47,6 +48,9 @@ void check_elements(const Mesh& mesh) {
       Mat2 J = Mat2::Zero();
       for (std::size_t a = 0; a < el.nodes.size(); ++a) J += mesh.nodes[el.nodes[a]] * dN.row(a);
       const double det = J.determinant();
+      if (!std::isfinite(det))
+        throw Error(mesh.source + ": element " + std::to_string(el.id) +
+                    " has a non-finite Jacobian (node coordinates not finite or too large)");
       if (!(det > 0.0))
         throw Error(mesh.source + ": element " + std::to_string(el.id) +
                     " is inverted or degenerate (detJ = " + std::to_string(det) +

@@ -1,6 +1,7 @@
 // Reading .msh / .geo files through the gmsh C++ API.
 #include <gmsh.h>
 
+#include <cmath>
 #include <map>
 #include <mutex>
 
@@ -37,16 +38,22 @@ std::string describe_type(int type) {
 
 }  // namespace
 
+namespace {
+Mesh read_open_model(const std::filesystem::path& file);
+}  // namespace
+
 Mesh read_mesh(const std::filesystem::path& file) {
   if (!std::filesystem::exists(file)) throw Error(file.string() + ": no such mesh file");
+  if (std::filesystem::is_directory(file))
+    throw Error(file.string() + ": is a directory, not a mesh file");
   const std::string ext = file.extension().string();
   if (ext != ".msh" && ext != ".geo")
     throw Error(file.string() + ": mesh files must end in .msh or .geo");
 
   std::lock_guard<std::mutex> lock(gmsh_mutex);
   GmshSession session;
-  Mesh mesh;
-  mesh.source = file.string();
+  // The gmsh API reports errors by throwing the message as a std::string (or an int), which no
+  // caller expects: turn every such throw into an Error that names the file.
   try {
     gmsh::open(file.string());
     if (ext == ".geo") {
@@ -57,15 +64,33 @@ Mesh read_mesh(const std::filesystem::path& file) {
       gmsh::option::getNumber("Mesh.ElementOrder", order);
       if (order > 1) gmsh::model::mesh::setOrder(static_cast<int>(order));
     }
+    return read_open_model(file);
+  } catch (const Error&) {
+    throw;
   } catch (const std::exception& e) {
     throw Error(file.string() + ": gmsh could not read or mesh it: " + e.what());
+  } catch (const std::string& message) {
+    throw Error(file.string() + ": gmsh could not read or mesh it: " + message);
+  } catch (...) {
+    throw Error(file.string() + ": gmsh could not read or mesh it");
   }
+}
+
+namespace {
+// The mesh of the model gmsh holds (read from `file`), checked.
+Mesh read_open_model(const std::filesystem::path& file) {
+  Mesh mesh;
+  mesh.source = file.string();
 
   std::vector<std::size_t> node_tags;
   std::vector<double> coords, param;
   gmsh::model::mesh::getNodes(node_tags, coords, param, -1, -1, false, false);
   std::map<std::size_t, int> index_of_tag;
   for (std::size_t n = 0; n < node_tags.size(); ++n) {
+    if (!std::isfinite(coords[3 * n]) || !std::isfinite(coords[3 * n + 1]) ||
+        !std::isfinite(coords[3 * n + 2]))
+      throw Error(file.string() + ": node " + std::to_string(node_tags[n]) +
+                  " has a non-finite coordinate");
     if (std::abs(coords[3 * n + 2]) > 1e-12)
       throw Error(file.string() + ": node " + std::to_string(node_tags[n]) +
                   " has z != 0; only 2D meshes in the x-y plane are supported");
@@ -171,5 +196,6 @@ Mesh read_mesh(const std::filesystem::path& file) {
   check_elements(mesh);
   return mesh;
 }
+}  // namespace
 
 }  // namespace femdem::fem

@@ -4,6 +4,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
+#include <cmath>
 #include <functional>
 #include <set>
 
@@ -18,7 +19,7 @@ class MapReader {
  public:
   MapReader(const YAML::Node& node, std::string path, const std::string& file)
       : node_(node), path_(std::move(path)), file_(file) {
-    if (!node_.IsMap()) fail(path_, "a map of key: value");
+    if (!node_.IsMap()) fail(path_.empty() ? "(top level)" : path_, "a map of key: value");
   }
 
   [[noreturn]] void fail(const std::string& key, const std::string& expected,
@@ -51,7 +52,8 @@ class MapReader {
     const YAML::Node n = get(k);
     double v = 0;
     if (!n.IsScalar() || !YAML::convert<double>::decode(n, v)) fail(key(k), expected, dump(n));
-    // yaml-cpp accepts "true" etc. as numbers in some versions: be strict.
+    // yaml-cpp reads .nan and .inf as numbers: no key of a scene takes them.
+    if (!std::isfinite(v)) fail(key(k), "a finite number", dump(n));
     if (ok && !ok(v)) fail(key(k), expected, dump(n));
     return v;
   }
@@ -122,6 +124,9 @@ void declare(MapReader& r, std::initializer_list<const char*> keys) {
 }
 
 const auto positive = [](double v) { return v > 0; };
+// The rectangle's sides: squares of lengths enter the element Jacobians, which must stay finite
+// (1e100 leaves room for any unit).
+const auto length = [](double v) { return v > 0 && v <= 1e100; };
 const auto non_negative = [](double v) { return v >= 0; };
 
 std::shared_ptr<const PointwiseLaw> parse_law(MapReader& r, Kinematics kin, std::string& law) {
@@ -170,6 +175,7 @@ ImposedComponent parse_component(MapReader& parent, const std::string& k, const 
   if (n.IsScalar()) {
     if (!YAML::convert<double>::decode(n, c.total))
       parent.fail(parent.key(k), expected, MapReader::dump(n));
+    if (!std::isfinite(c.total)) parent.fail(parent.key(k), "a finite number", MapReader::dump(n));
     return c;
   }
   if (!n.IsMap()) parent.fail(parent.key(k), expected, MapReader::dump(n));
@@ -307,10 +313,14 @@ std::vector<MaterialAssignment> Scene::make_materials(bool regularization_provid
   return a;
 }
 
+namespace {
+Scene parse_scene(const YAML::Node& root, const std::filesystem::path& path);
+}  // namespace
+
 Scene load_scene(const std::filesystem::path& path) {
-  Scene scene;
-  scene.file = path;
   const std::string file = path.string();
+  // A directory opens as a stream whose first read throws a stream error, not a YAML one.
+  if (std::filesystem::is_directory(path)) throw Error(file + ": is a directory, not a scene file");
   YAML::Node root;
   try {
     root = YAML::LoadFile(file);
@@ -318,7 +328,23 @@ Scene load_scene(const std::filesystem::path& path) {
     throw Error(file + ": cannot open the scene file");
   } catch (const YAML::Exception& e) {
     throw Error(file + ": YAML syntax error: " + e.what());
+  } catch (const std::exception& e) {
+    throw Error(file + ": cannot read the scene file: " + e.what());
   }
+  if (!root || root.IsNull()) throw Error(file + ": the scene file is empty");
+  try {
+    return parse_scene(root, path);
+  } catch (const YAML::Exception& e) {
+    // A conversion the checks did not foresee (a non-scalar key, ...): still name the file.
+    throw Error(file + ": " + e.what());
+  }
+}
+
+namespace {
+Scene parse_scene(const YAML::Node& root, const std::filesystem::path& path) {
+  Scene scene;
+  scene.file = path;
+  const std::string file = path.string();
   MapReader r(root, "", file);
   declare(r, {"mesh", "kinematics", "materials", "solver", "stages", "output", "regularization"});
 
@@ -335,8 +361,8 @@ Scene load_scene(const std::filesystem::path& path) {
       MapReader q(m.get("rectangle"), "mesh.rectangle", file);
       declare(q, {"width", "height", "nx", "ny", "element", "weak_cells"});
       auto& s = scene.rectangle;
-      s.width = q.number("width", std::nullopt, "a number > 0", positive);
-      s.height = q.number("height", std::nullopt, "a number > 0", positive);
+      s.width = q.number("width", std::nullopt, "a number in (0, 1e100]", length);
+      s.height = q.number("height", std::nullopt, "a number in (0, 1e100]", length);
       s.nx = q.integer("nx", std::nullopt, "an integer >= 1", [](int v) { return v >= 1; });
       s.ny = q.integer("ny", std::nullopt, "an integer >= 1", [](int v) { return v >= 1; });
       s.type = element_type_from_string(q.text("element", "Q8", {"Q4", "Q8", "T6"}));
@@ -433,5 +459,6 @@ Scene load_scene(const std::filesystem::path& path) {
   r.finish();
   return scene;
 }
+}  // namespace
 
 }  // namespace femdem::fem
