@@ -1,6 +1,7 @@
 // The scene file of `femdem run` (docs/couple.md).
 #include <yaml-cpp/yaml.h>
 
+#include <cmath>
 #include <fstream>
 #include <set>
 #include <sstream>
@@ -29,33 +30,74 @@ struct Context {
       }
     }
   }
+  // `path` is the key's prefix ("law.relaxation."), so that messages give the full key.
   template <class T>
-  T get(const YAML::Node& node, const std::string& key, T fallback) const {
+  T get(const YAML::Node& node, const std::string& path, const std::string& key, T fallback) const {
     if (!node || !node[key]) return fallback;
     try {
       return node[key].as<T>();
     } catch (const YAML::Exception&) {
-      fail(key, "wrong type");
+      fail(path + key, "wrong type or out of range, got '" + YAML::Dump(node[key]) + "'");
     }
+  }
+  // Finite: yaml-cpp reads .inf and .nan as numbers.
+  double number(const YAML::Node& node, const std::string& path, const std::string& key,
+                double fallback) const {
+    const double v = get<double>(node, path, key, fallback);
+    if (!std::isfinite(v)) fail(path + key, "expected a finite number");
+    return v;
   }
   double positive(const YAML::Node& node, const std::string& path, const std::string& key,
                   double fallback) const {
-    const double v = get<double>(node, key, fallback);
-    if (!(v > 0.0)) fail(path + key, "expected a positive number");
+    const double v = get<double>(node, path, key, fallback);
+    if (!(v > 0.0) || !std::isfinite(v)) fail(path + key, "expected a positive finite number");
     return v;
+  }
+  // A length of the rectangle: squares of lengths enter the element Jacobians, which must stay
+  // finite (1e100 leaves room for any unit).
+  double length(const YAML::Node& node, const std::string& path, const std::string& key,
+                double fallback) const {
+    const double v = positive(node, path, key, fallback);
+    if (v > 1e100) fail(path + key, "expected a length in (0, 1e100]");
+    return v;
+  }
+  int integer(const YAML::Node& node, const std::string& key) const {
+    try {
+      return node.as<int>();
+    } catch (const YAML::Exception&) {
+      fail(key, "expected an integer, got '" + YAML::Dump(node) + "'");
+    }
   }
 };
 
 }  // namespace
 
+namespace {
+BiaxialScene parse_biaxial_scene(const YAML::Node& root, const std::filesystem::path& file);
+}  // namespace
+
 BiaxialScene load_biaxial_scene(const std::filesystem::path& file) {
-  Context c{file.string()};
+  // A directory opens as a stream whose first read throws a stream error, not a YAML one.
+  if (std::filesystem::is_directory(file))
+    throw std::runtime_error(file.string() + ": is a directory, not a scene file");
   YAML::Node root;
   try {
     root = YAML::LoadFile(file.string());
-  } catch (const YAML::Exception& e) {
+  } catch (const std::exception& e) {
     throw std::runtime_error(file.string() + ": cannot read YAML: " + e.what());
   }
+  if (!root || root.IsNull()) throw std::runtime_error(file.string() + ": the scene file is empty");
+  try {
+    return parse_biaxial_scene(root, file);
+  } catch (const YAML::Exception& e) {
+    // A conversion the checks below did not foresee (a non-scalar key, ...): still name the file.
+    throw std::runtime_error(file.string() + ": " + e.what());
+  }
+}
+
+namespace {
+BiaxialScene parse_biaxial_scene(const YAML::Node& root, const std::filesystem::path& file) {
+  Context c{file.string()};
   BiaxialScene s;
   s.file = file;
   c.keys(root, "",
@@ -69,7 +111,7 @@ BiaxialScene load_biaxial_scene(const std::filesystem::path& file) {
       if (r.Scalar() != "none") c.fail("regularization", "expected " + expected);
     } else {
       c.keys(r, "regularization", {"type", "D"});
-      const std::string type = c.get<std::string>(r, "type", "");
+      const std::string type = c.get<std::string>(r, "regularization.", "type", "");
       if (type == "second_gradient") {
         s.regularization.type = type;
         s.regularization.D = c.positive(r, "regularization.", "D", 0.0);
@@ -80,11 +122,12 @@ BiaxialScene load_biaxial_scene(const std::filesystem::path& file) {
   }
   if (const YAML::Node g = root["geometry"]) {
     c.keys(g, "geometry", {"width", "height", "nx", "ny"});
-    s.width = c.positive(g, "geometry.", "width", s.width);
-    s.height = c.positive(g, "geometry.", "height", s.height);
-    s.nx = c.get<int>(g, "nx", s.nx);
-    s.ny = c.get<int>(g, "ny", s.ny);
-    if (s.nx < 1 || s.ny < 1 || s.nx * s.ny > 100000)
+    s.width = c.length(g, "geometry.", "width", s.width);
+    s.height = c.length(g, "geometry.", "height", s.height);
+    s.nx = c.get<int>(g, "geometry.", "nx", s.nx);
+    s.ny = c.get<int>(g, "geometry.", "ny", s.ny);
+    // The product in 64 bits: nx * ny can overflow an int.
+    if (s.nx < 1 || s.ny < 1 || static_cast<long long>(s.nx) * s.ny > 100000)
       c.fail("geometry.nx/ny", "expected 1..100000 elements");
   }
   const YAML::Node rev = root["rev"];
@@ -96,7 +139,7 @@ BiaxialScene load_biaxial_scene(const std::filesystem::path& file) {
     c.fail("rev.seeds", "needs rev.config (the REVs are prepared from it, one per seed)");
   if (rev["file"] && rev["config"]) c.fail("rev", "give either file or config, not both");
   if (rev["file"]) {
-    std::filesystem::path p = c.get<std::string>(rev, "file", "");
+    std::filesystem::path p = c.get<std::string>(rev, "rev.", "file", "");
     if (p.is_relative()) p = file.parent_path() / p;
     s.rev_file = p;
   } else if (rev["config"]) {
@@ -129,7 +172,7 @@ BiaxialScene load_biaxial_scene(const std::filesystem::path& file) {
     c.keys(l, "loading", {"axial_strain", "increments"});
     s.axial_strain = c.positive(l, "loading.", "axial_strain", s.axial_strain);
     if (s.axial_strain >= 0.5) c.fail("loading.axial_strain", "expected < 0.5");
-    s.increments = c.get<int>(l, "increments", s.increments);
+    s.increments = c.get<int>(l, "loading.", "increments", s.increments);
     if (s.increments < 1) c.fail("loading.increments", "expected >= 1");
   }
   if (const YAML::Node law = root["law"]) {
@@ -137,7 +180,8 @@ BiaxialScene load_biaxial_scene(const std::filesystem::path& file) {
     s.law.inertial_number = c.positive(law, "law.", "inertial_number", s.law.inertial_number);
     if (s.law.inertial_number > 0.1) c.fail("law.inertial_number", "expected <= 0.1");
     try {
-      s.law.tangent = tangent_kind_from_string(c.get<std::string>(law, "tangent", "condensed"));
+      s.law.tangent =
+          tangent_kind_from_string(c.get<std::string>(law, "law.", "tangent", "condensed"));
     } catch (const std::invalid_argument& e) {
       c.fail("law.tangent", e.what());
     }
@@ -146,13 +190,15 @@ BiaxialScene load_biaxial_scene(const std::filesystem::path& file) {
       c.keys(r, "law.relaxation",
              {"unbalanced_tolerance", "kinetic_tolerance", "max_steps", "per_deform_step"});
       s.law.relax_per_deform_step =
-          c.get<double>(r, "per_deform_step", s.law.relax_per_deform_step);
+          c.number(r, "law.relaxation.", "per_deform_step", s.law.relax_per_deform_step);
       if (s.law.relax_per_deform_step < 0)
         c.fail("law.relaxation.per_deform_step", "expected >= 0");
       s.law.unbalanced_tolerance =
-          c.get<double>(r, "unbalanced_tolerance", s.law.unbalanced_tolerance);
-      s.law.kinetic_tolerance = c.get<double>(r, "kinetic_tolerance", s.law.kinetic_tolerance);
-      const long long steps = c.get<long long>(r, "max_steps", (long long)s.law.max_relax_steps);
+          c.number(r, "law.relaxation.", "unbalanced_tolerance", s.law.unbalanced_tolerance);
+      s.law.kinetic_tolerance =
+          c.number(r, "law.relaxation.", "kinetic_tolerance", s.law.kinetic_tolerance);
+      const long long steps =
+          c.get<long long>(r, "law.relaxation.", "max_steps", (long long)s.law.max_relax_steps);
       if (steps < 0) c.fail("law.relaxation.max_steps", "expected >= 0");
       s.law.max_relax_steps = static_cast<std::uint64_t>(steps);
       if (s.law.unbalanced_tolerance < 0 || s.law.kinetic_tolerance < 0)
@@ -170,7 +216,7 @@ BiaxialScene load_biaxial_scene(const std::filesystem::path& file) {
             "cut_factor", "min_step_fraction"});
     try {
       s.newton.strategy =
-          fem::newton_strategy_from_string(c.get<std::string>(n, "strategy", "full"));
+          fem::newton_strategy_from_string(c.get<std::string>(n, "newton.", "strategy", "full"));
     } catch (const std::exception& e) {
       c.fail("newton.strategy", e.what());
     }
@@ -178,29 +224,30 @@ BiaxialScene load_biaxial_scene(const std::filesystem::path& file) {
         c.positive(n, "newton.", "residual_tolerance", s.newton.residual_tolerance);
     s.newton.absolute_tolerance =
         c.positive(n, "newton.", "absolute_tolerance", s.newton.absolute_tolerance);
-    s.newton.max_iterations = c.get<int>(n, "max_iterations", s.newton.max_iterations);
+    s.newton.max_iterations = c.get<int>(n, "newton.", "max_iterations", s.newton.max_iterations);
     if (s.newton.max_iterations < 1) c.fail("newton.max_iterations", "expected >= 1");
-    s.newton.line_search = c.get<bool>(n, "line_search", s.newton.line_search);
+    s.newton.line_search = c.get<bool>(n, "newton.", "line_search", s.newton.line_search);
     s.newton.cut_factor = c.positive(n, "newton.", "cut_factor", s.newton.cut_factor);
     s.newton.min_step_fraction =
         c.positive(n, "newton.", "min_step_fraction", s.newton.min_step_fraction);
   }
   if (const YAML::Node im = root["imperfection"]) {
     c.keys(im, "imperfection", {"cells", "elements", "p_star"});
-    s.weak_p_star = c.get<double>(im, "p_star", s.weak_p_star);
+    s.weak_p_star = c.number(im, "imperfection.", "p_star", s.weak_p_star);
     if (!(s.weak_p_star >= 0.0)) c.fail("imperfection.p_star", "expected >= 0");
     if (const YAML::Node cells = im["cells"]) {
       if (!cells.IsSequence()) c.fail("imperfection.cells", "expected a list of [i, j]");
       for (const auto& cell : cells) {
         if (!cell.IsSequence() || cell.size() != 2)
           c.fail("imperfection.cells", "expected [i, j] pairs");
-        s.weak_cells.push_back({cell[0].as<int>(), cell[1].as<int>()});
+        s.weak_cells.push_back(
+            {c.integer(cell[0], "imperfection.cells"), c.integer(cell[1], "imperfection.cells")});
       }
     }
     if (const YAML::Node el = im["elements"]) {
       if (!el.IsSequence()) c.fail("imperfection.elements", "expected a list of element ids");
       for (const auto& e : el) {
-        const int id = e.as<int>();
+        const int id = c.integer(e, "imperfection.elements");
         if (id < 1 || id > s.nx * s.ny)
           c.fail("imperfection.elements",
                  "element id out of range 1.." + std::to_string(s.nx * s.ny));
@@ -212,10 +259,12 @@ BiaxialScene load_biaxial_scene(const std::filesystem::path& file) {
         c.fail("imperfection.cells", "cell outside the nx x ny grid");
     if (s.weak_cells.empty()) c.fail("imperfection", "give cells or elements");
   }
-  s.threads = c.get<int>(root, "threads", s.threads);
-  if (s.threads < 0) c.fail("threads", "expected >= 0 (0: all cores)");
-  s.log_iterations = c.get<bool>(root, "log_iterations", false);
+  s.threads = c.get<int>(root, "", "threads", s.threads);
+  // The bound of femdem run --threads: each thread is started up front.
+  if (s.threads < 0 || s.threads > 1024) c.fail("threads", "expected 0..1024 (0: all cores)");
+  s.log_iterations = c.get<bool>(root, "", "log_iterations", false);
   return s;
 }
+}  // namespace
 
 }  // namespace femdem::couple
