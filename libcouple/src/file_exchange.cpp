@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <stdexcept>
 #include <thread>
@@ -43,10 +44,13 @@ void write_law(h5::Writer& w, const RevLawOptions& law) {
 // A numeric attribute within [lo, hi] (finite), or an error naming the file and the attribute.
 double bounded(const h5::Reader& r, const char* name, double lo, double hi, bool integral = false) {
   const double v = r.attribute(name);
-  if (!(v >= lo && v <= hi) || (integral && v != std::floor(v)))
-    throw std::runtime_error(r.path().string() + ": attribute '" + name + "' = " +
-                             std::to_string(v) + ", expected " + (integral ? "an integer " : "") +
-                             "in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
+  if (!(v >= lo && v <= hi) || (integral && v != std::floor(v))) {
+    // %g: the bounds span 1e-300 .. 1e300, which std::to_string prints as 0.000000 or 300 digits.
+    char text[160];
+    std::snprintf(text, sizeof text, "' is '%g', expected %sin [%g, %g]", v,
+                  integral ? "an integer " : "a number ", lo, hi);
+    throw std::runtime_error(r.path().string() + ": attribute '" + name + text);
+  }
   return v;
 }
 
@@ -58,12 +62,18 @@ RevLawOptions read_law(const h5::Reader& r) {
   law.kinetic_tolerance = bounded(r, "kinetic_tolerance", 0.0, 1e300);
   law.max_relax_steps = static_cast<std::uint64_t>(bounded(r, "max_relax_steps", 0.0, 1e15, true));
   law.relax_per_deform_step = bounded(r, "relax_per_deform_step", 0.0, 1e15);
-  law.tangent =
-      r.attribute("tangent_kind") == 0.0 ? TangentKind::elastic : TangentKind::perturbation;
-  law.perturbation = r.attribute("perturbation");
-  law.max_increment = r.attribute("max_increment");
+  // 0 elastic, 1 perturbation, 2 condensed: the enumerators' order, as written by write_law.
+  law.tangent = static_cast<TangentKind>(static_cast<int>(bounded(r, "tangent_kind", 0, 2, true)));
+  law.perturbation = bounded(r, "perturbation", 1e-300, 1.0);
+  law.max_increment = bounded(r, "max_increment", 1e-300, 1e300);
   const std::vector<double> q = r.doubles("frame", 4, 0);
   law.frame << q[0], q[1], q[2], q[3];
+  // F_rev = Q F Q^T must be a rotation of F: a non-finite or non-orthogonal Q would hand the REV
+  // a deformation gradient the FEM never asked for.
+  // (The test RevMaterial applies to a scene's frame.)
+  if (!law.frame.allFinite() ||
+      !(law.frame * law.frame.transpose()).isApprox(Eigen::Matrix2d::Identity(), 1e-12))
+    throw std::runtime_error(r.path().string() + ": dataset 'frame' is not an orthogonal matrix");
   return law;
 }
 

@@ -17,13 +17,11 @@ Reader::Reader(const std::filesystem::path& path, const std::string& format, int
     : path_(path),
       file_(
           [&] {
-            H5E_auto2_t old_func;
-            void* old_data;
-            H5Eget_auto2(H5E_DEFAULT, &old_func, &old_data);
+            // HDF5's own error stack printing stays off (as in libdem's reader): every failed
+            // call below is reported by an exception naming the file and the item, and a
+            // dataset of a type that does not convert would otherwise print a stack dump.
             H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
-            const hid_t id = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
-            H5Eset_auto2(H5E_DEFAULT, old_func, old_data);
-            return id;
+            return H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
           }(),
           H5Fclose) {
   if (!file_.valid()) throw error(path, "cannot open as HDF5 (missing or not an HDF5 file)");
