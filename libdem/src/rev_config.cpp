@@ -2,7 +2,9 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <algorithm>
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <functional>
 #include <map>
@@ -100,7 +102,12 @@ RevConfig parse_rev_config(const std::string& yaml_text, const std::string& orig
       {"preparation",
        [&](const YAML::Node& n, const std::string& k) { apply_map(n, origin, k, prep_setters); }},
   };
-  apply_map(root, origin, "", setters);
+  try {
+    apply_map(root, origin, "", setters);
+  } catch (const YAML::Exception& e) {
+    // A conversion the checks did not foresee (a non-scalar key, ...): still name the file.
+    throw DemError(origin + ": " + e.what());
+  }
   validate(config, origin);
   return config;
 }
@@ -111,6 +118,9 @@ void validate(const RevConfig& c, const std::string& origin) {
   };
   require(c.n_grains >= 2 && c.n_grains <= 1000000, "n_grains", "an integer in [2, 1e6]");
   require(c.kappa > 0.0, "kappa", "kappa > 0 (kn / sigma2)");
+  // dt = dt_fraction sqrt(m_min / max(kn, 3 kt)): an infinite stiffness gives dt = 0.
+  require(std::isfinite(c.kappa * std::max(1.0, 3.0 * c.kt_over_kn)), "kappa",
+          "kappa and kappa * 3 kt_over_kn finite (the time step follows the stiffness)");
   require(c.p_star >= 0.0, "p_star", "p_star >= 0");
   require(c.mu >= 0.0, "mu", "mu >= 0");
   require(c.kt_over_kn >= 0.0, "kt_over_kn", "kt_over_kn >= 0");
@@ -137,10 +147,19 @@ void validate(const RevConfig& c, const std::string& origin) {
 }
 
 RevConfig load_rev_config(const std::string& path) {
+  // A directory opens as a stream that reads nothing: it would pass for an empty file.
+  if (std::filesystem::is_directory(path))
+    throw DemError(path + ": is a directory, not an REV configuration file");
   std::ifstream in(path);
   if (!in) throw DemError(path + ": cannot open the REV configuration file");
   std::stringstream text;
   text << in.rdbuf();
+  // An empty file is more likely a failed write than a wish for the defaults (which are what
+  // dem-pack gives without --config): refuse it rather than prepare the 400-grain paper REV.
+  if (text.str().find_first_not_of(" \t\r\n") == std::string::npos)
+    throw DemError(path +
+                   ": the REV configuration file is empty (leave out --config for the "
+                   "defaults)");
   return parse_rev_config(text.str(), path);
 }
 

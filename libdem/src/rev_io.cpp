@@ -3,8 +3,11 @@
 #include <hdf5.h>
 #include <unistd.h>
 
+#include <cmath>
 #include <cstdio>
 #include <fcntl.h>
+#include <string>
+#include <utility>
 #include <vector>
 
 #include "femdem/dem/error.hpp"
@@ -265,13 +268,50 @@ RevState read_rev_state(long long location_id, const std::string& where) {
                   (static_cast<std::uint64_t>(s.pair_first[k]) << 32 | s.pair_second[k])))
       throw DemError(where + ": neighbour pairs out of range or not sorted");
   }
-  for (const auto* array : {&s.radius, &s.sx, &s.sy, &s.vx, &s.vy, &s.omega})
+  // Every number finite, named by its dataset: one NaN spreads to the whole REV in one step.
+  const std::pair<const char*, const std::vector<double>*> arrays[] = {
+      {"radius", &s.radius},
+      {"sx", &s.sx},
+      {"sy", &s.sy},
+      {"vx", &s.vx},
+      {"vy", &s.vy},
+      {"omega", &s.omega},
+      {"build_sx", &s.build_sx},
+      {"build_sy", &s.build_sy},
+      {"tangential_force", &s.tangential_force},
+      {"scalars", &v}};
+  for (const auto& [name, array] : arrays)
     for (double x : *array)
-      if (!std::isfinite(x)) throw DemError(where + ": non-finite grain data");
+      if (!std::isfinite(x))
+        throw DemError(where + ": dataset '" + name + "' has a non-finite value");
+  const std::pair<const char*, const Eigen::Matrix2d*> matrices[] = {
+      {"h", &s.h},
+      {"h_reference", &s.h_reference},
+      {"velocity_gradient", &s.velocity_gradient},
+      {"build_h", &s.build_h}};
+  for (const auto& [name, matrix] : matrices)
+    if (!matrix->allFinite())
+      throw DemError(where + ": dataset '" + name + "' has a non-finite value");
   for (double r : s.radius)
-    if (!(r > 0.0)) throw DemError(where + ": non-positive grain radius");
-  if (!s.h.allFinite() || s.h.determinant() <= 0.0 || !(s.time_step > 0.0))
-    throw DemError(where + ": invalid cell matrix or time step");
+    if (!(r > 0.0)) throw DemError(where + ": dataset 'radius' has a non-positive radius");
+  // Reduced coordinates are kept in [0, 1) (wrap_unit); the cell lists index bins with them.
+  for (const auto& [name, array] : {std::pair{"sx", &s.sx}, std::pair{"sy", &s.sy}})
+    for (double x : *array)
+      if (!(x >= 0.0 && x < 1.0))
+        throw DemError(where + ": dataset '" + name +
+                       "' has a reduced coordinate outside [0, 1) (a position outside the cell)");
+  if (!(s.h.determinant() > 0.0) || !(s.h_reference.determinant() > 0.0))
+    throw DemError(where + ": dataset '" +
+                   std::string(s.h.determinant() > 0.0 ? "h_reference" : "h") +
+                   "': the cell matrix has det <= 0");
+  const ContactMaterial& m = s.material;
+  if (!(m.normal_stiffness > 0.0) || !(m.tangential_stiffness >= 0.0) || !(m.friction >= 0.0) ||
+      !(m.cohesion_force >= 0.0) || !(m.damping_ratio >= 0.0 && m.damping_ratio < 1.0))
+    throw DemError(where +
+                   ": dataset 'scalars': contact law out of range (need kn > 0, kt >= 0, "
+                   "mu >= 0, f_c >= 0, damping ratio in [0, 1))");
+  if (!(s.time_step > 0.0) || !(s.skin > 0.0))
+    throw DemError(where + ": dataset 'scalars': the time step and the skin must be > 0");
   return s;
 }
 

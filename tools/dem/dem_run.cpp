@@ -55,18 +55,27 @@ class CsvWriter {
     out_.close();
     if (std::rename(temporary_.c_str(), path_.c_str()) != 0)
       throw DemError(path_ + ": cannot rename into place");
+    closed_ = true;
+  }
+  // A run that fails leaves neither a half-written CSV nor its temporary file.
+  ~CsvWriter() {
+    if (!closed_) {
+      out_.close();
+      std::remove(temporary_.c_str());
+    }
   }
 
  private:
   std::string path_, temporary_;
   std::ofstream out_;
+  bool closed_ = false;
 };
 
 std::vector<Eigen::Matrix2d> load_f_path(const std::string& path) {
   YAML::Node root;
   try {
     root = YAML::LoadFile(path);
-  } catch (const YAML::Exception& e) {
+  } catch (const std::exception& e) {  // YAML errors, and a directory (a stream error)
     throw DemError(path + ": cannot read YAML F path: " + e.what());
   }
   if (!root.IsMap() || !root["F"] || !root["F"].IsSequence())
