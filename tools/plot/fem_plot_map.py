@@ -26,16 +26,71 @@ OUTLINE = {4: [0, 1, 2, 3], 8: [0, 4, 1, 5, 2, 6, 3, 7], 6: [0, 3, 1, 4, 2, 5], 
 def pick_increment(h5, nodes, eps_target):
     ys = nodes[:, 1]
     height = ys.max() - ys.min()
+    if not height > 0:
+        raise RuntimeError("/mesh/nodes: the mesh has no height")
     top = np.abs(ys - ys.max()) < 1e-9 * max(1.0, height)
     best = None
     for key in sorted(h5["increments"].keys()):
         u = h5["increments"][key]["displacement"][()]
+        if u.shape != nodes.shape:
+            raise RuntimeError(f"/increments/{key}/displacement: shape {u.shape}, expected "
+                               f"{nodes.shape} (one row per node)")
         eps = -u[top, 1].mean() / height
         if best is None or abs(eps - eps_target) < abs(best[1] - eps_target):
             best = (key, eps)
     if best is None:
         raise RuntimeError("no saved increment in /increments")
     return best
+
+
+def read_results(h5py, path, eps_target, field):
+    """The mesh and the increment closest to eps_target, checked (shapes, types, finiteness,
+    node indices): a malformed file gives a RuntimeError naming the file and the dataset."""
+    if os.path.isdir(path):
+        raise RuntimeError(f"{path}: is a directory, not a results file")
+    if not os.path.isfile(path):
+        raise RuntimeError(f"{path}: no such file")
+    try:
+        with h5py.File(path, "r") as h5:
+            if "mesh" not in h5 or "connectivity" not in h5["mesh"]:
+                raise RuntimeError("no /mesh/connectivity (a mesh of one element type is needed)")
+            if "nodes" not in h5["mesh"]:
+                raise RuntimeError("no /mesh/nodes")
+            nodes = np.asarray(h5["mesh"]["nodes"][()])
+            conn = np.asarray(h5["mesh"]["connectivity"][()])
+            if nodes.ndim != 2 or nodes.shape[1] != 2 or nodes.dtype.kind != "f":
+                raise RuntimeError(f"/mesh/nodes: expected n x 2 floats, got {nodes.shape} "
+                                   f"{nodes.dtype}")
+            if not np.isfinite(nodes).all():
+                raise RuntimeError("/mesh/nodes has non-finite values")
+            if conn.ndim != 2 or conn.dtype.kind not in "iu" or conn.shape[1] not in OUTLINE:
+                raise RuntimeError(f"/mesh/connectivity: expected e x (3, 4, 6 or 8) integers, "
+                                   f"got {conn.shape} {conn.dtype}")
+            if conn.size and (conn.min() < 0 or conn.max() >= len(nodes)):
+                raise RuntimeError("/mesh/connectivity refers to nodes outside /mesh/nodes")
+            conn = conn.astype(int)
+            if "increments" not in h5:
+                raise RuntimeError("no /increments")
+            key, eps = pick_increment(h5, nodes, eps_target)
+            inc = h5["increments"][key]
+            if "cell" not in inc or field not in inc["cell"]:
+                have = ", ".join(inc["cell"].keys()) if "cell" in inc else "none"
+                raise RuntimeError(f"increment {key} has no cell field '{field}' (have: {have})")
+            u = np.asarray(inc["displacement"][()])
+            values = np.asarray(inc["cell"][field][()]).reshape(-1)
+            if u.shape != nodes.shape or u.dtype.kind != "f" or not np.isfinite(u).all():
+                raise RuntimeError(f"/increments/{key}/displacement: expected {nodes.shape} "
+                                   "finite floats")
+            if len(values) != len(conn) or values.dtype.kind != "f" or \
+                    not np.isfinite(values).all():
+                raise RuntimeError(f"/increments/{key}/cell/{field}: expected {len(conn)} "
+                                   "finite floats")
+            time = float(inc.attrs["time"]) if "time" in inc.attrs else float("nan")
+    except RuntimeError as e:
+        raise RuntimeError(f"{path}: {e}") from None
+    except (OSError, KeyError, ValueError, TypeError, IndexError) as e:  # h5py's, numpy's
+        raise RuntimeError(f"{path}: cannot read: {e}") from None
+    return nodes, conn, key, eps, u, values, time
 
 
 def main(argv=None):
@@ -53,30 +108,15 @@ def main(argv=None):
     a = p.parse_args(argv)
     try:
         import h5py
+
+        # The file is checked before matplotlib is imported (a second): a bad file fails fast.
+        nodes, conn, key, eps, u, values, time = read_results(h5py, a.results, a.eps11, a.field)
         import matplotlib
 
         matplotlib.use("Agg")
         import matplotlib.pyplot as plt
         from matplotlib.collections import PolyCollection
 
-        if not os.path.isfile(a.results):
-            raise RuntimeError(f"{a.results}: no such file")
-        with h5py.File(a.results, "r") as h5:
-            if "mesh" not in h5 or "connectivity" not in h5["mesh"]:
-                raise RuntimeError(f"{a.results}: no /mesh/connectivity (a mesh of one element "
-                                   "type is needed)")
-            nodes = h5["mesh"]["nodes"][()]
-            conn = h5["mesh"]["connectivity"][()].astype(int)
-            key, eps = pick_increment(h5, nodes, a.eps11)
-            inc = h5["increments"][key]
-            if a.field not in inc["cell"]:
-                raise RuntimeError(f"{a.results}: increment {key} has no cell field '{a.field}' "
-                                   f"(have: {', '.join(inc['cell'].keys())})")
-            u = inc["displacement"][()]
-            values = inc["cell"][a.field][()].reshape(-1)
-            time = float(inc.attrs["time"]) if "time" in inc.attrs else float("nan")
-        if conn.shape[1] not in OUTLINE:
-            raise RuntimeError(f"{a.results}: elements of {conn.shape[1]} nodes not supported")
         label = a.field
         if a.field == "strain_deviator_J2":
             values = np.sqrt(np.maximum(values, 0.0))
