@@ -13,6 +13,13 @@ namespace femdem::couple {
 
 namespace {
 
+// A value as one line, for messages.
+std::string flow(const YAML::Node& node) {
+  YAML::Emitter out;
+  out << YAML::Flow << node;
+  return out.c_str();
+}
+
 struct Context {
   std::string file;
   [[noreturn]] void fail(const std::string& key, const std::string& what) const {
@@ -37,7 +44,7 @@ struct Context {
     try {
       return node[key].as<T>();
     } catch (const YAML::Exception&) {
-      fail(path + key, "wrong type or out of range, got '" + YAML::Dump(node[key]) + "'");
+      fail(path + key, "wrong type or out of range, got '" + flow(node[key]) + "'");
     }
   }
   // Finite: yaml-cpp reads .inf and .nan as numbers.
@@ -65,7 +72,7 @@ struct Context {
     try {
       return node.as<int>();
     } catch (const YAML::Exception&) {
-      fail(key, "expected an integer, got '" + YAML::Dump(node) + "'");
+      fail(key, "expected an integer, got '" + flow(node) + "'");
     }
   }
 };
