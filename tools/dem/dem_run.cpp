@@ -5,6 +5,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <memory>
@@ -72,10 +73,13 @@ class CsvWriter {
 };
 
 std::vector<Eigen::Matrix2d> load_f_path(const std::string& path) {
+  // yaml-cpp throws a stream error on a directory, and leaks its read buffer when it does.
+  if (std::filesystem::is_directory(path))
+    throw DemError(path + ": is a directory, not a YAML F path");
   YAML::Node root;
   try {
     root = YAML::LoadFile(path);
-  } catch (const std::exception& e) {  // YAML errors, and a directory (a stream error)
+  } catch (const YAML::Exception& e) {
     throw DemError(path + ": cannot read YAML F path: " + e.what());
   }
   if (!root.IsMap() || !root["F"] || !root["F"].IsSequence())
