@@ -5,6 +5,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <memory>
@@ -55,14 +56,26 @@ class CsvWriter {
     out_.close();
     if (std::rename(temporary_.c_str(), path_.c_str()) != 0)
       throw DemError(path_ + ": cannot rename into place");
+    closed_ = true;
+  }
+  // A run that fails leaves neither a half-written CSV nor its temporary file.
+  ~CsvWriter() {
+    if (!closed_) {
+      out_.close();
+      std::remove(temporary_.c_str());
+    }
   }
 
  private:
   std::string path_, temporary_;
   std::ofstream out_;
+  bool closed_ = false;
 };
 
 std::vector<Eigen::Matrix2d> load_f_path(const std::string& path) {
+  // yaml-cpp throws a stream error on a directory, and leaks its read buffer when it does.
+  if (std::filesystem::is_directory(path))
+    throw DemError(path + ": is a directory, not a YAML F path");
   YAML::Node root;
   try {
     root = YAML::LoadFile(path);
