@@ -45,3 +45,14 @@ set_tests_properties(second-gradient.bad_type PROPERTIES LABELS "unit" PASS_REGU
 add_test(NAME second-gradient.bad_scalar COMMAND sg-run --scene ${sg_data}/bad_scalar.yaml --out sg-bad)
 set_tests_properties(second-gradient.bad_scalar PROPERTIES LABELS "unit" PASS_REGULAR_EXPRESSION
   "bad_scalar.yaml: key 'regularization': expected none or \\{type: second_gradient, D: a number > 0\\}, got 'second_gradient'")
+
+# A test-sized variant of the FEMxDEM target of workflows/regularization (the full one takes
+# ~12 min and is not a test): 2x4 and 4x8 Q8 with 40-grain REVs, D = 10 Pa m^2, to eps11 = 0.6 %
+# in 3 nominal increments (~50 s on 2 shared cores). It checks the pipeline (scene written by
+# band_study.py run-femdem, femdem run, the report reading history.csv and fields/results.h5),
+# not a band: that far the strain is still near the peak.
+set(sg_femdem_out ${CMAKE_BINARY_DIR}/workflow-out/sg-femdem-smoke)
+add_test(NAME workflow/second-gradient-femdem-smoke
+  COMMAND sh -c "rm -rf ${sg_femdem_out} && ${FEMDEM_MAKE} -C ${PROJECT_SOURCE_DIR}/workflows/regularization femdem BUILD=${CMAKE_BINARY_DIR} OUT_FEMDEM=${sg_femdem_out} FEMDEM_GRAINS=40 FEMDEM_STRAIN=0.006 FEMDEM_INCREMENTS=3 DF=10 FEMDEM_OTHER=${sg_femdem_out}/none && test -s ${sg_femdem_out}/maps.png && test -s ${sg_femdem_out}/curves.png && cat ${sg_femdem_out}/bands.csv")
+set_tests_properties(workflow/second-gradient-femdem-smoke PROPERTIES LABELS "workflow" TIMEOUT 300
+  RUN_SERIAL TRUE PASS_REGULAR_EXPRESSION "2x4,0.025,[0-9.e-]+,[0-9.]+,[0-9.]+,[0-9.]+.*4x8,0.0125,[0-9.e-]+,[0-9.]+,[0-9.]+,[0-9.]+")

@@ -1,6 +1,6 @@
 # Error against run time (issue 6): the driver's error measures on curves with known answers,
 # the quick study table (workflows/studies) on the tools of this build, and a check of what it
-# leaves (columns, finite errors, zero error at the reference, the plot, the D sweep listed).
+# leaves (columns, finite errors, zero error at the reference, the plot, the D sweep run).
 find_program(FEMDEM_MAKE make REQUIRED)
 find_program(FEMDEM_PYTHON3 python3 PATHS /usr/bin NO_DEFAULT_PATH REQUIRED)
 add_test(NAME studies/error-metrics

@@ -62,7 +62,15 @@ def outputs(folder):
     check(all(float(r["wall_s"]) > 0 for r in rows), "every run has a wall time")
     check(os.path.getsize(os.path.join(folder, "pareto.png")) > 10000, "pareto.png written")
     summary = open(os.path.join(folder, "summary.md")).read()
-    check("second_gradient_D" in summary and "Not run" in summary, "the D sweep is listed as not run")
+    check("## second_gradient_D (femdem: regularization.D)" in summary, "the D sweep is in the summary")
+    # The second-gradient modulus sweep runs (femdem scenes with regularization.D): every setting
+    # completed, zero error at its reference (the smallest D), finite errors elsewhere.
+    d_rows = [r for r in rows if r["study"] == "second_gradient_D"]
+    check(len({r["value"] for r in d_rows}) >= 3 and all(r["status"] == "completed" for r in d_rows),
+          f"the D sweep ran {len({r['value'] for r in d_rows})} settings, all completed")
+    check(all(float(r["error"]) == 0.0 for r in d_rows if r["value"] == r["reference"]) and
+          any(float(r["error"]) > 0.0 for r in d_rows if r["value"] != r["reference"]),
+          "the D sweep: error 0 at the smallest D, non-zero at the others")
 
 
 if __name__ == "__main__":

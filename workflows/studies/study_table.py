@@ -15,8 +15,8 @@ Every entry names
 Optional: seeds (rev), base (overrides of the base setting for this study only), enabled
 (False with a reason: the entry is listed as not run).
 
-A new sweep is one more entry. The second-gradient modulus D is one: it becomes runnable by
-setting enabled to True once `femdem run` scenes have the key (another branch).
+A new sweep is one more entry (the second-gradient modulus D is one: the scene key
+regularization.D, with regularization.type set by its base).
 """
 
 # The small FEMxDEM biaxial scene of the studies (the quick paper case, shrunk so that one run
@@ -68,6 +68,16 @@ def _mesh(nx, ny):
     return [nx, ny, [[0, ny // 2 - 1]]]
 
 
+# The second-gradient modulus D of the macro scale (Chambon's element, docs/second-gradient.md):
+# the femdem scene key regularization: {type: second_gradient, D: value}, D in Pa m^2 (the study
+# scene is in physical units, sigma2 = 100 kPa). The sweep spans the classical limit (D = 1: on
+# the 0.05 m elements of the study scene D / (sigma2 h^2) ~ 4e-3, the response is the classical
+# one within the REV noise) up to a modulus that stiffens the response (D = 1e3 to 1e4). The
+# reference is the smallest D: the errors say how much the regularization changes the global
+# response, and the times what it costs (the extra fields add unknowns to the LU and may change
+# the Newton iterations). The band-width study with D is workflows/regularization (femdem target).
+_SECOND_GRADIENT = {"regularization.type": "second_gradient"}
+
 _MESH_KEYS = ["mesh.rectangle.nx", "mesh.rectangle.ny", "mesh.rectangle.weak_cells"]
 _TANGENT_NEWTON = ["law.tangent", "newton.strategy"]
 _COMBINATIONS = [[t, s] for t in ("elastic", "condensed", "perturbation")
@@ -103,9 +113,8 @@ QUICK = [
          values=[10, 20, 40], reference=40,
          base={"mesh.rectangle.nx": 4, "mesh.rectangle.ny": 8,
                "mesh.rectangle.weak_cells": [[0, 3]]}),
-    dict(study="second_gradient_D", kind="femdem", parameter="second_gradient.modulus",
-         values=[1e-4, 1e-3, 1e-2], reference=1e-4, enabled=False,
-         reason="needs the second-gradient element and its scene key (issue 5, another branch)"),
+    dict(study="second_gradient_D", kind="femdem", parameter="regularization.D",
+         values=[1.0, 30.0, 1000.0], reference=1.0, base={**QUICK_FEMDEM, **_SECOND_GRADIENT}),
 ]
 
 FULL = [
@@ -137,7 +146,6 @@ FULL = [
          values=[_mesh(2, 4), _mesh(4, 8), _mesh(8, 16), _mesh(16, 32)], reference=_mesh(16, 32)),
     dict(study="fem_load_increments", kind="fem", parameter="stages.1.increments",
          values=[10, 25, 50, 100, 200], reference=200),
-    dict(study="second_gradient_D", kind="femdem", parameter="second_gradient.modulus",
-         values=[1e-4, 1e-3, 1e-2], reference=1e-4, enabled=False,
-         reason="needs the second-gradient element and its scene key (issue 5, another branch)"),
+    dict(study="second_gradient_D", kind="femdem", parameter="regularization.D",
+         values=[1.0, 10.0, 100.0, 1000.0, 10000.0], reference=1.0, base=_SECOND_GRADIENT),
 ]
