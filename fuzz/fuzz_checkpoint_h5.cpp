@@ -26,7 +26,9 @@ struct Model {
     law.tangent = couple::TangentKind::elastic;
     law.threads = 1;
     fem::NewtonOptions newton;
-    newton.residual_tolerance = 5e-2;
+    // Any residual passes: the base increment converges at its first iteration whatever the
+    // small REV does (the content of the state matters here, not its accuracy).
+    newton.residual_tolerance = 10.0;
     solver = std::make_unique<fem::StaticSolver>(
         mesh, fem::Kinematics::large,
         std::vector<fem::MaterialAssignment>{

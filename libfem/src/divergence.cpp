@@ -58,6 +58,87 @@ DivergenceError::DivergenceError(DivergenceDiagnosis diagnosis)
     : Error(summary(diagnosis)),
       diagnosis_(std::make_shared<const DivergenceDiagnosis>(std::move(diagnosis))) {}
 
+std::vector<std::string> divergence_advice(const DivergenceDiagnosis& d) {
+  // One line per symptom found, the most specific first.
+  std::vector<std::string> advice;
+  if (any_note_contains(d, "max_increment"))
+    advice.push_back(
+        "The DEM REV refused trial F farther than its law max_increment from the converged F "
+        "(RevLawOptions::max_increment): use smaller load increments, or raise max_increment.");
+  if (any_note_contains(d, "max_relax_steps"))
+    advice.push_back(
+        "REV relaxations did not settle within max_relax_steps: raise it (femdem: "
+        "law.relaxation.max_steps) or lower the inertial number (law.inertial_number: a slower "
+        "drive leaves less to relax); an unsettled REV gives a noisy stress Newton cannot "
+        "converge on.");
+  if (any_note_contains(d, "det F"))
+    advice.push_back(
+        "Elements invert (det F <= 0): smaller load increments, a finer mesh where it happens.");
+  if (any_note_contains(d, "return did not converge"))
+    advice.push_back(
+        "The plasticity return mapping failed at the Gauss points listed: more increments (a "
+        "smaller strain step per point); on a distorted mesh, better shaped elements there.");
+  if (any_attempt(d, AttemptFailure::material_failure) ||
+      (any_attempt(d, AttemptFailure::line_search_failed) && !d.points.empty()))
+    advice.push_back(
+        "A material could not respond (the attempts' messages, the Gauss points listed): smaller "
+        "load increments (more increments in the stage; femdem: loading.increments) keep each "
+        "trial F closer to the converged one.");
+  // Every attempt stalled within a factor 100 of the tolerance: a round-off floor (an
+  // ill-conditioned system: nearly incompressible, badly shaped elements), not a divergence.
+  bool near_tolerance = !d.attempts.empty() && d.residual_tolerance > 0;
+  double floor = 0.0;
+  for (const FailedAttempt& a : d.attempts) {
+    near_tolerance = near_tolerance && a.reason == AttemptFailure::max_iterations &&
+                     a.residual_ratio < 100 * d.residual_tolerance;
+    floor = std::max(floor, a.residual_ratio);
+  }
+  if (near_tolerance) {
+    std::ostringstream line;
+    line << "The residual stalls just above the tolerance (|R|/ref down to " << floor
+         << ", residual_tolerance " << d.residual_tolerance
+         << "): Newton cannot reduce it further, typical of an ill-conditioned or locking system "
+            "(a nearly incompressible material on fully integrated elements, distorted "
+            "elements). A looser residual_tolerance (fem-run: solver., femdem: newton.) gets "
+            "further only if this floor does not rise with the load; if it does, use a less "
+            "incompressible material (Poisson ratio <= 0.45) or better shaped elements.";
+    advice.push_back(line.str());
+  }
+  if (any_attempt(d, AttemptFailure::max_iterations) && !near_tolerance) {
+    const auto& h = d.last_history;
+    const bool still_decreasing = h.size() >= 2 && h.back().residual_norm < h.front().residual_norm;
+    advice.push_back(
+        still_decreasing
+            ? "Newton reached max_iterations while the residual was still going down: raise "
+              "max_iterations (newton.max_iterations) or loosen residual_tolerance if the "
+              "material's response is noisy."
+            : "Newton stalled at max_iterations: the tangent does not fit the response; use a "
+              "consistent tangent (strategy full rather than modified or initial; for the REV, "
+              "the condensed tangent, which is softer than the affine elastic one) or smaller "
+              "increments.");
+  }
+  if (any_attempt(d, AttemptFailure::residual_growing) ||
+      any_attempt(d, AttemptFailure::non_finite))
+    advice.push_back(
+        "The iterations diverged: smaller load increments, the line search on (newton.line_search)"
+        ", a softer tangent (for the REV: law.tangent condensed rather than elastic).");
+  if (any_attempt(d, AttemptFailure::line_search_failed) && d.points.empty())
+    advice.push_back(
+        "No trial of the Newton update could be evaluated: more line-search halvings "
+        "(line_search_max) or smaller increments.");
+  if (any_attempt(d, AttemptFailure::factorization_failed))
+    advice.push_back(
+        "The tangent is singular: check that the boundary conditions hold every rigid motion; a "
+        "material that lost its stiffness (softening to zero) needs smaller increments, or the "
+        "strategy full, which refactorizes at every iteration.");
+  advice.push_back("A checkpoint taken now restarts from the last converged state (t = " + [&] {
+    std::ostringstream t;
+    t << d.converged_time;
+    return t.str();
+  }() + "); change the settings above in the scene before resuming.");
+  return advice;
+}
+
 std::string format_diagnosis(const DivergenceDiagnosis& d) {
   std::ostringstream o;
   o << "Newton divergence in stage '" << d.stage << "'\n";
@@ -108,59 +189,7 @@ std::string format_diagnosis(const DivergenceDiagnosis& d) {
     if (d.points.size() > shown) o << "  ... and " << d.points.size() - shown << " more\n";
   }
 
-  // What to change: one line per symptom found, the most specific first.
-  std::vector<std::string> advice;
-  if (any_note_contains(d, "max_increment"))
-    advice.push_back(
-        "The DEM REV refused trial F farther than its law max_increment from the converged F "
-        "(RevLawOptions::max_increment): use smaller load increments, or raise max_increment.");
-  if (any_note_contains(d, "max_relax_steps"))
-    advice.push_back(
-        "REV relaxations did not settle within max_relax_steps: raise it (femdem: "
-        "law.relaxation.max_steps) or lower the inertial number (law.inertial_number: a slower "
-        "drive leaves less to relax); an unsettled REV gives a noisy stress Newton cannot "
-        "converge on.");
-  if (any_note_contains(d, "det F"))
-    advice.push_back(
-        "Elements invert (det F <= 0): smaller load increments, a finer mesh where it happens.");
-  if (any_attempt(d, AttemptFailure::material_failure) ||
-      (any_attempt(d, AttemptFailure::line_search_failed) && !d.points.empty()))
-    advice.push_back(
-        "A material could not respond (the attempts' messages, the Gauss points listed): smaller "
-        "load increments (more increments in the stage; femdem: loading.increments) keep each "
-        "trial F closer to the converged one.");
-  if (any_attempt(d, AttemptFailure::max_iterations)) {
-    const auto& h = d.last_history;
-    const bool still_decreasing = h.size() >= 2 && h.back().residual_norm < h.front().residual_norm;
-    advice.push_back(
-        still_decreasing
-            ? "Newton reached max_iterations while the residual was still going down: raise "
-              "max_iterations (newton.max_iterations) or loosen residual_tolerance if the "
-              "material's response is noisy."
-            : "Newton stalled at max_iterations: the tangent does not fit the response; use a "
-              "consistent tangent (strategy full rather than modified or initial; for the REV, "
-              "the condensed tangent, which is softer than the affine elastic one) or smaller "
-              "increments.");
-  }
-  if (any_attempt(d, AttemptFailure::residual_growing) ||
-      any_attempt(d, AttemptFailure::non_finite))
-    advice.push_back(
-        "The iterations diverged: smaller load increments, the line search on (newton.line_search)"
-        ", a softer tangent (for the REV: law.tangent condensed rather than elastic).");
-  if (any_attempt(d, AttemptFailure::line_search_failed) && d.points.empty())
-    advice.push_back(
-        "No trial of the Newton update could be evaluated: more line-search halvings "
-        "(line_search_max) or smaller increments.");
-  if (any_attempt(d, AttemptFailure::factorization_failed))
-    advice.push_back(
-        "The tangent is singular: check that the boundary conditions hold every rigid motion; a "
-        "material that lost its stiffness (softening to zero) needs smaller increments, or the "
-        "strategy full, which refactorizes at every iteration.");
-  advice.push_back("A checkpoint taken now restarts from the last converged state (t = " + [&] {
-    std::ostringstream t;
-    t << d.converged_time;
-    return t.str();
-  }() + "); change the settings above in the scene before resuming.");
+  const std::vector<std::string> advice = divergence_advice(d);
   o << "\nWhat to change:\n";
   for (const std::string& line : advice) o << "  - " << line << "\n";
   return o.str();

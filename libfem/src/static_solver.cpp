@@ -854,6 +854,7 @@ struct StaticSolver::Impl {
     d.converged_increments = increments;
     d.nominal_dt = nominal;
     d.min_dt = min_dt;
+    d.residual_tolerance = options.residual_tolerance;
     d.cut_factor = options.cut_factor;
     d.next_dt = next_dt;
     d.attempts = failed_attempts;

@@ -1,4 +1,5 @@
 // fem-run: runs a libfem scene (YAML) and writes results.h5, results.xdmf and history.csv.
+#include <filesystem>
 #include <iostream>
 #include <sstream>
 
@@ -78,6 +79,16 @@ int main(int argc, char** argv) {
         progress.step_done(r.time, line.str(), r.increment);
       });
     }
+  } catch (const DivergenceError& e) {
+    // The full diagnosis to a file; on stderr what happened and, last, what to change first.
+    progress.finish();
+    const std::string what = e.what();
+    const std::filesystem::path diagnosis = std::filesystem::path(out) / "diagnosis.txt";
+    write_text_atomically(diagnosis, format_diagnosis(e.diagnosis()));
+    std::cerr << "fem-run: " << what.substr(0, what.find(';')) << "\nfem-run: diagnosis in "
+              << diagnosis.string()
+              << "\nfem-run: what to change: " << divergence_advice(e.diagnosis()).front() << "\n";
+    status = 1;  // a solver failure (docs/fem-scene.md): the converged increments are kept
   } catch (const std::exception& e) {
     progress.finish();
     std::cerr << "fem-run: " << e.what() << "\n";

@@ -148,7 +148,8 @@ struct DivergenceDiagnosis {
   double stage_time = 0.0;       ///< tau reached in the stage
   int converged_increments = 0;  ///< over all stages
   double nominal_dt = 0.0, min_dt = 0.0, cut_factor = 0.0;
-  double next_dt = 0.0;  ///< the cut step, below min_dt, that was not tried
+  double residual_tolerance = 0.0;  ///< NewtonOptions::residual_tolerance
+  double next_dt = 0.0;             ///< the cut step, below min_dt, that was not tried
   /// Every attempt of this increment, in order (the dt sequence: each cut_factor times the
   /// previous; attempts before a set_state() restart are not included).
   std::vector<FailedAttempt> attempts;
@@ -171,6 +172,9 @@ class DivergenceError : public Error {
 
 /// A readable multi-line account: what happened, where (nodes, Gauss points), what to change.
 std::string format_diagnosis(const DivergenceDiagnosis& diagnosis);
+/// The "what to change" lines of format_diagnosis: one per symptom found, the most specific
+/// first (the last one always says how to restart).
+std::vector<std::string> divergence_advice(const DivergenceDiagnosis& diagnosis);
 
 /// Which material model serves a 2D physical group.
 struct MaterialAssignment {
