@@ -220,7 +220,7 @@ BiaxialScene parse_biaxial_scene(const YAML::Node& root, const std::filesystem::
   if (const YAML::Node n = root["newton"]) {
     c.keys(n, "newton",
            {"strategy", "residual_tolerance", "absolute_tolerance", "max_iterations", "line_search",
-            "cut_factor", "min_step_fraction"});
+            "cut_factor", "min_step_fraction", "stall_iterations", "stall_accept"});
     try {
       s.newton.strategy =
           fem::newton_strategy_from_string(c.get<std::string>(n, "newton.", "strategy", "full"));
@@ -237,6 +237,12 @@ BiaxialScene parse_biaxial_scene(const YAML::Node& root, const std::filesystem::
     s.newton.cut_factor = c.positive(n, "newton.", "cut_factor", s.newton.cut_factor);
     s.newton.min_step_fraction =
         c.positive(n, "newton.", "min_step_fraction", s.newton.min_step_fraction);
+    s.newton.stall_iterations =
+        c.get<int>(n, "newton.", "stall_iterations", s.newton.stall_iterations);
+    if (s.newton.stall_iterations < 0 || s.newton.stall_iterations > 1000)
+      c.fail("newton.stall_iterations", "expected 0 (off) .. 1000");
+    if (n["stall_accept"])
+      s.newton.stall_accept = c.positive(n, "newton.", "stall_accept", s.newton.stall_accept);
   }
   if (const YAML::Node im = root["imperfection"]) {
     c.keys(im, "imperfection", {"cells", "elements", "p_star"});

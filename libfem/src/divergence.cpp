@@ -74,6 +74,12 @@ std::vector<std::string> divergence_advice(const DivergenceDiagnosis& d) {
   if (any_note_contains(d, "det F"))
     advice.push_back(
         "Elements invert (det F <= 0): smaller load increments, a finer mesh where it happens.");
+  if (any_attempt(d, AttemptFailure::cycling))
+    advice.push_back(
+        "Newton cycled (no decrease of |R| for stall_iterations iterations): the material's "
+        "response is noisier than the tolerance asks. Loosen residual_tolerance to above the "
+        "noise, or make the response smoother (the DEM REV: tighter law.relaxation tolerances, "
+        "a lower law.inertial_number, more grains).");
   if (any_note_contains(d, "return did not converge"))
     advice.push_back(
         "The plasticity return mapping failed at the Gauss points listed: more increments (a "

@@ -41,6 +41,8 @@ std::string to_string(AttemptFailure reason) {
   switch (reason) {
     case AttemptFailure::max_iterations:
       return "max_iterations reached";
+    case AttemptFailure::cycling:
+      return "cycling (no decrease of |R|)";
     case AttemptFailure::residual_growing:
       return "residual growing";
     case AttemptFailure::non_finite:
@@ -635,6 +637,8 @@ struct StaticSolver::Impl {
       double assembly_time = seconds_since(t0);
       Eigen::VectorXd R = free_part(fint - fext);
       double energy0 = -1.0;
+      double best_residual = std::numeric_limits<double>::infinity();
+      int since_best = 0;  // iterations since |R| last fell below stall_decrease x the best
       for (int it = 0;; ++it) {
         IterationReport ir;
         ir.iteration = it;
@@ -660,6 +664,24 @@ struct StaticSolver::Impl {
           log(ir, false);
           return fail(AttemptFailure::max_iterations, &ir, &R,
                       "max_iterations = " + std::to_string(options.max_iterations) + " reached");
+        }
+        if (ir.residual_norm < options.stall_decrease * best_residual) {
+          best_residual = ir.residual_norm;
+          since_best = 0;
+        } else if (options.stall_iterations > 0 && ++since_best >= options.stall_iterations) {
+          report.history.push_back(ir);
+          if (ir.residual_norm <= options.stall_accept * ir.reference_force) {
+            // At the noise floor of the material response, and close enough: accepted.
+            report.iterations = it;
+            report.accepted_at_floor = true;
+            log(ir, true);
+            return true;
+          }
+          log(ir, false);
+          return fail(AttemptFailure::cycling, &ir, &R,
+                      "|R| not below " + std::to_string(options.stall_decrease) +
+                          " x its best for " + std::to_string(options.stall_iterations) +
+                          " iterations (stall_iterations)");
         }
         if (it > 2 &&
             ir.residual_norm > 1e10 * std::max(report.history[0].residual_norm, ir.reference_force))

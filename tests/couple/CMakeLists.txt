@@ -66,3 +66,13 @@ add_test(NAME couple.second_gradient_homogeneous_equals_classical
     cmp $d/classical.csv $d/sg.csv && echo 'regularized = classical'")
 set_tests_properties(couple.second_gradient_homogeneous_equals_classical PROPERTIES TIMEOUT 300
   PASS_REGULAR_EXPRESSION "regularized = classical")
+
+# The cycling policy (docs/couple.md): through the REVs' peak at a tolerance below their noise,
+# the run stops with a divergence without the policy and completes with it.
+add_test(NAME couple.cycling_policy
+  COMMAND sh -c "set -u; d=${CMAKE_CURRENT_BINARY_DIR}/cycling; rm -rf $d; \
+    if $<TARGET_FILE:femdem> run --scene ${data}/noisy_peak_off.yaml --out $d/off --quiet > /dev/null 2> $d.off.txt; then echo 'FAIL: converged without the policy'; exit 1; fi; \
+    grep -q 'no convergence' $d.off.txt || exit 1; \
+    $<TARGET_FILE:femdem> run --scene ${data}/noisy_peak.yaml --out $d/on --quiet || exit 1; \
+    tail -1 $d/on/history.csv | cut -d, -f3 | grep -q '^0.012$' && echo 'cycling policy: completed to 1.2 %'")
+set_tests_properties(couple.cycling_policy PROPERTIES TIMEOUT 300 PASS_REGULAR_EXPRESSION "completed to 1.2 %")

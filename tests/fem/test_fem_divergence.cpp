@@ -37,6 +37,29 @@ class BrittleLaw final : public PointwiseLaw {
   double limit_;
 };
 
+// Linear elasticity plus a deterministic "noise" in the stress, a function of the bits of F
+// (amplitude `noise` x E): like a DEM REV, the response is not smooth below that level, and
+// Newton wanders at the noise floor instead of converging to a tight tolerance.
+class NoisyLaw final : public PointwiseLaw {
+ public:
+  explicit NoisyLaw(double noise)
+      : elastic_(with_strain_measure(make_linear_elastic({100.0, 0.3}), StrainMeasure::linear)),
+        noise_(noise) {}
+  std::string name() const override { return "noisy"; }
+  std::size_t state_size() const override { return elastic_->state_size(); }
+  void initial_state(std::span<double> state) const override { elastic_->initial_state(state); }
+  void evaluate(const Mat2& F, std::span<const double> state_in, Mat2& P, Mat4* A,
+                std::span<double> state_out) const override {
+    elastic_->evaluate(F, state_in, P, A, state_out);
+    const double h = std::sin(1e6 * (F(0, 0) + 3 * F(1, 1) + 7 * F(0, 1))) * 43758.5453;
+    P(1, 1) += noise_ * 100.0 * (h - std::floor(h) - 0.5);
+  }
+
+ private:
+  std::shared_ptr<PointwiseLaw> elastic_;
+  double noise_;
+};
+
 Stage vertical_compression(double total, int increments) {
   Stage s;
   s.name = "compress";
@@ -221,4 +244,49 @@ TEST_CASE("PointwiseMaterial notes every failing point of an evaluate and rethro
   F[0] = F[2] = Mat2::Identity();
   material.evaluate(F, P, {}, TangentRequest::none);
   CHECK(material.trial_notes().empty());
+}
+
+TEST_CASE("the cycling policy stops an attempt that wanders at the noise floor",
+          "[fem][divergence][cycling]") {
+  // A tolerance far below the law's noise: without the policy every attempt runs to
+  // max_iterations; with stall_iterations = 3 each stops after a few iterations without
+  // decrease, reported as cycling, and the diagnosis says to loosen the tolerance.
+  const Mesh mesh = make_rectangle_mesh({1.0, 1.0, 2, 2, ElementType::Q4, {}});
+  auto run = [&](int stall_iterations) {
+    NewtonOptions options;
+    options.residual_tolerance = 1e-12;
+    options.absolute_tolerance = 1e-14;
+    options.max_iterations = 25;
+    options.line_search = false;
+    options.min_step_fraction = 0.2;
+    options.stall_iterations = stall_iterations;
+    StaticSolver solver(mesh, Kinematics::small,
+                        {{"domain", test::material(std::make_shared<NoisyLaw>(1e-4))}}, options);
+    try {
+      solver.run_stage(vertical_compression(-0.01, 1));
+    } catch (const DivergenceError& e) {
+      return e.diagnosis();
+    }
+    FAIL("the noisy run converged to 1e-12");
+    return DivergenceDiagnosis{};
+  };
+  const DivergenceDiagnosis off = run(0), on = run(3);
+  int iterations_off = 0, iterations_on = 0;
+  for (const auto& a : off.attempts) {
+    CHECK(a.reason == AttemptFailure::max_iterations);
+    iterations_off += a.iterations;
+  }
+  for (const auto& a : on.attempts) {
+    CHECK(a.reason == AttemptFailure::cycling);
+    // A few to reach the floor, then 3 without decrease: well before max_iterations.
+    CHECK(a.iterations >= 3);
+    CHECK(a.iterations <= 12);
+    iterations_on += a.iterations;
+  }
+  std::cout << "cycling policy: " << on.attempts.size() << " attempts, " << iterations_on
+            << " iterations (off: " << off.attempts.size() << " attempts, " << iterations_off
+            << ")\n";
+  CHECK(on.attempts.size() == off.attempts.size());  // the same cuts, far fewer iterations
+  CHECK(iterations_on * 3 < iterations_off);
+  CHECK_THAT(format_diagnosis(on), Catch::Contains("Newton cycled"));
 }

@@ -46,7 +46,18 @@ struct NewtonOptions {
   double grow_factor = 1.5;         ///< dt *= grow_factor after an easy increment
   int easy_iterations = 4;          ///< an increment with at most this many is easy
   double min_step_fraction = 1e-4;  ///< smallest dt relative to the nominal one
-  std::ostream* log = nullptr;      ///< per-iteration report if set
+  /// Cycling policy (0: off): an attempt whose |R| has not fallen below stall_decrease times its
+  /// best value of the attempt for stall_iterations consecutive iterations is cycling — with a
+  /// noisy material response (the DEM REV) Newton can wander at the noise level forever — and
+  /// stops at once (AttemptFailure::cycling): the step is cut as for any failed attempt, without
+  /// waiting for max_iterations.
+  int stall_iterations = 0;
+  double stall_decrease = 0.9;
+  /// With the cycling policy on: a cycling attempt whose |R| / reference is at most this is
+  /// accepted at its noise floor instead of cut (0: never). The increment report says so
+  /// (IncrementReport::accepted_at_floor).
+  double stall_accept = 0.0;
+  std::ostream* log = nullptr;  ///< per-iteration report if set
   /// Called after each Newton iteration (also the converged or the last one) with its report.
   std::function<void(const IterationReport&)> on_iteration;
 };
@@ -71,6 +82,8 @@ struct IncrementReport {
   double time = 0.0, dt = 0.0;
   int iterations = 0;
   int cuts = 0;  ///< failed attempts before this one converged
+  /// Accepted by the cycling policy at |R| / reference <= stall_accept, not at the tolerance.
+  bool accepted_at_floor = false;
   std::vector<IterationReport> history;
 };
 
@@ -102,6 +115,7 @@ struct SolverState {
 /// Why one increment attempt failed (the solver then cuts the step).
 enum class AttemptFailure {
   max_iterations,        ///< max_iterations reached without convergence
+  cycling,               ///< no decrease of |R| for stall_iterations iterations (cycling policy)
   residual_growing,      ///< |R| grew by 1e10 over the first iteration's
   non_finite,            ///< non-finite residual or Newton correction
   line_search_failed,    ///< no trial of the line search could be evaluated
