@@ -173,6 +173,9 @@ def main():
             problems.append(f"{case['case']}: DEFECT: {message}")
         elif outcome != case["expect"]:
             problems.append(f"{case['case']}: {outcome}, expected {case['expect']} ({message})")
+        elif case.get("expect_message") and case["expect_message"] not in message:
+            # A refusal must keep saying what to change, not only what happened.
+            problems.append(f"{case['case']}: message lacks '{case['expect_message']}' ({message})")
 
     fields = list(rows[0].keys())
     tmp = os.path.join(a.out, "outcomes.csv.tmp")

@@ -4,7 +4,8 @@ kind 'rev':  dem-pack with `config` (REV config keys over the paper's defaults; 
              unless given), then dem-run with `run` (path, strain, inertial_number, ...).
 kind 'fem':  fem-run on `scene` (a dict written as JSON, or a .geo mesh made by `geo`).
 kind 'femdem': femdem run on `scene`.
-`expect` documents the intended outcome ('completed' or 'refused'); the driver fails when a case
+`expect` documents the intended outcome ('completed' or 'refused'; `expect_message`, if given, a text the
+refusal must contain, e.g. what to change); the driver fails when a case
 ends otherwise, so a change of behaviour is noticed. `quick: False` keeps a case out of the quick
 suite (the slow ones).
 """
@@ -138,12 +139,15 @@ CASES = [
          scene=_fem_biaxial({"law": "neo_hookean", "young": 500, "poisson": 0.4999},
                             _rect(element="Q4"), increments=10, kinematics="large", top=-0.02),
          expect="completed"),
-    # libfem stops here (Newton stalls near the end of the stage); reported, libfem not edited.
+    # libfem stops here (Newton stalls near the end of the stage, just above the tolerance: locking);
+    # the message says what to change (docs/stability.md).
     dict(case="fem_incompressible_dp_nu0.49", kind="fem",
-         scene=_fem_biaxial(_drucker_prager(-1.0, poisson=0.49), _rect()), expect="refused"),
+         scene=_fem_biaxial(_drucker_prager(-1.0, poisson=0.49), _rect()), expect="refused",
+         expect_message="what to change: The residual stalls just above the tolerance"),
     # Distorted elements: a transfinite Q8 mesh of a four-sided domain whose top-right corner is
     # pulled in. Elastic: fine up to a barely convex domain. Drucker-Prager on the same meshes
-    # stalls at the first compression increment (a libfem problem, reported). A non-convex
+    # fails at the first compression increment (its return mapping, at the slanted corner;
+    # the message names it and what to change). A non-convex
     # domain gives inverted elements: refused before the run.
     dict(case="fem_distorted_0.3_elastic", kind="fem", geo=distorted_geo(0.3),
          scene=_fem_biaxial({"law": "linear_elastic", "young": 500, "poisson": 0.3}, None),
@@ -152,7 +156,8 @@ CASES = [
          scene=_fem_biaxial({"law": "linear_elastic", "young": 500, "poisson": 0.3}, None),
          expect="completed"),
     dict(case="fem_distorted_0.3_drucker_prager", kind="fem", geo=distorted_geo(0.3),
-         scene=_fem_biaxial(_drucker_prager(-1.0), None), expect="refused"),
+         scene=_fem_biaxial(_drucker_prager(-1.0), None), expect="refused",
+         expect_message="what to change: The plasticity return mapping failed"),
     dict(case="fem_distorted_0.6_inverted", kind="fem", geo=distorted_geo(0.6),
          scene=_fem_biaxial({"law": "linear_elastic", "young": 500, "poisson": 0.3}, None),
          expect="refused"),
