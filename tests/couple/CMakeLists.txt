@@ -47,6 +47,13 @@ if(TARGET femdem::couple_mpi)
   set_tests_properties(couple.mpi_ranks_equal_in_process PROPERTIES TIMEOUT 600
     PASS_REGULAR_EXPRESSION "1 and 2 ranks agree exactly")
 endif()
+# The same with the condensed tangent: the request carries the tangent kind to femdem-rev.
+add_test(NAME couple.cosim_condensed_files_equal_in_process
+  COMMAND make -s -C ${PROJECT_SOURCE_DIR}/workflows/cosim clean check BUILD=${PROJECT_BINARY_DIR}
+          SCENE=${data}/tiny_condensed.yaml OUT=${CMAKE_CURRENT_BINARY_DIR}/cosim-condensed PARTS=2
+          JOBS=2)
+set_tests_properties(couple.cosim_condensed_files_equal_in_process PROPERTIES TIMEOUT 600
+  PASS_REGULAR_EXPRESSION "agree exactly")
 # The same with distinct REVs (rev.seeds): each point's initial REV must follow it to its part.
 add_test(NAME couple.cosim_seeds_files_equal_in_process
   COMMAND make -s -C ${PROJECT_SOURCE_DIR}/workflows/cosim clean check BUILD=${PROJECT_BINARY_DIR}
