@@ -442,6 +442,9 @@ void ResultsWriter::finish() {
     H5Fclose(source);
     if (status < 0) throw Error("HDF5: cannot copy " + object + " from " + from.string());
   };
+  // What the file is, for readers (fem-plot-map checks both).
+  write_attribute(h5, "format", std::string(kResultsFormat));
+  write_attribute(h5, "version", static_cast<double>(kResultsVersion));
   copy(m.mesh_file(), "/mesh");
   copy(m.mesh_file(), "/gauss");
   H5Gclose(H5Gcreate2(h5, "increments", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT));

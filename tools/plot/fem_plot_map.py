@@ -43,6 +43,9 @@ def pick_increment(h5, nodes, eps_target):
     return best
 
 
+RESULTS_FORMAT, RESULTS_VERSION = "femdem-fem-results", 1
+
+
 def read_results(h5py, path, eps_target, field):
     """The mesh and the increment closest to eps_target, checked (shapes, types, finiteness,
     node indices): a malformed file gives a RuntimeError naming the file and the dataset."""
@@ -52,6 +55,16 @@ def read_results(h5py, path, eps_target, field):
         raise RuntimeError(f"{path}: no such file")
     try:
         with h5py.File(path, "r") as h5:
+            # libfem's ResultsWriter marks its files (docs/formats.md).
+            fmt = h5.attrs.get("format")
+            fmt = fmt.decode() if isinstance(fmt, bytes) else fmt
+            if fmt != RESULTS_FORMAT:
+                raise RuntimeError(f"attribute 'format' is {fmt!r}, expected '{RESULTS_FORMAT}' "
+                                   "(not a results file of fem-run / femdem run)")
+            version = h5.attrs.get("version")
+            if version is None or np.ndim(version) != 0 or float(version) != RESULTS_VERSION:
+                raise RuntimeError(f"format version {version}, this fem-plot-map reads "
+                                   f"{RESULTS_VERSION}")
             if "mesh" not in h5 or "connectivity" not in h5["mesh"]:
                 raise RuntimeError("no /mesh/connectivity (a mesh of one element type is needed)")
             if "nodes" not in h5["mesh"]:

@@ -32,6 +32,10 @@ void write_text_atomically(const std::filesystem::path& path, const std::string&
 /// last_increment (an unterminated last line, i.e. half written, is dropped).
 std::string csv_rows_up_to(const std::string& text, int last_increment);
 
+/// results.h5 root attributes `format` and `version` (docs/formats.md).
+inline constexpr const char* kResultsFormat = "femdem-fem-results";
+inline constexpr int kResultsVersion = 1;
+
 class ResultsWriter {
  public:
   /// Creates `folder` and starts the series. `history_groups` get the columns
