@@ -1,6 +1,7 @@
 #include "h5_file.hpp"
 
-#include <fcntl.h>
+#include "femdem/fem/results.hpp"
+
 #include <unistd.h>
 
 #include <stdexcept>
@@ -170,11 +171,7 @@ void Writer::commit() {
   }
   file_ = -1;
   // fsync before the rename: a crash never leaves a complete-looking but empty file.
-  const int fd = ::open(temporary_.c_str(), O_RDONLY);
-  if (fd >= 0) {
-    ::fsync(fd);
-    ::close(fd);
-  }
+  fem::sync_file(temporary_);
   std::filesystem::rename(temporary_, path_);
   committed_ = true;
 }

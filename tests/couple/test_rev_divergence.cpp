@@ -3,6 +3,8 @@
 // A 60-grain REV on one Q8 keeps it to seconds.
 #include <catch2/catch.hpp>
 
+#include "couple_test_support.hpp"
+
 #include <iostream>
 #include <set>
 
@@ -15,15 +17,7 @@ using namespace femdem;
 
 namespace {
 
-const dem::RevState& small_rev() {
-  static const dem::RevState state = [] {
-    dem::RevConfig config;
-    config.n_grains = 60;
-    config.seed = 42;
-    return dem::prepare_rev(config);
-  }();
-  return state;
-}
+using couple::test::small_rev;
 
 couple::RevLawOptions fast_options() {
   couple::RevLawOptions o;

@@ -1,6 +1,8 @@
 // libcouple: the DEM REV as a FEM material (SPEC.md §5). Small REVs (60 grains) keep it fast.
 #include <catch2/catch.hpp>
 
+#include "couple_test_support.hpp"
+
 #include <cmath>
 
 #include "femdem/couple/rev_material.hpp"
@@ -14,15 +16,7 @@ using couple::RevMaterial;
 
 namespace {
 
-const dem::RevState& small_rev() {
-  static const dem::RevState state = [] {
-    dem::RevConfig config;
-    config.n_grains = 60;
-    config.seed = 42;
-    return dem::prepare_rev(config);
-  }();
-  return state;
-}
+using couple::test::small_rev;
 
 RevLawOptions fast_options(int threads = 1) {
   RevLawOptions o;
