@@ -199,6 +199,7 @@ BiaxialSummary run_biaxial(const BiaxialScene& scene, const std::filesystem::pat
   top.component[1].total = -scene.axial_strain * scene.height;
   stage.displacements = {bottom, corner, top};
   stage.pressures = {{"left", scene.sigma2, scene.sigma2}, {"right", scene.sigma2, scene.sigma2}};
+  stage.path_following = scene.path_following;
 
   // 4. Outputs (a restart keeps the rows up to its increment and appends).
   if (resume) {
@@ -242,7 +243,8 @@ BiaxialSummary run_biaxial(const BiaxialScene& scene, const std::filesystem::pat
   }
   std::vector<double> last_work = solver.output("work_density");
   double work_macro_total = 0.0, work_rev_total = 0.0;
-  auto record = [&](int increment, double time, int iterations, int cuts) {
+  auto record = [&](int increment, double time, int iterations, int cuts,
+                    bool path_controlled = false) {
     const Eigen::VectorXd& u = solver.displacement();
     const double eps11 = -solver.mean_displacement("top").y() / scene.height;
     const double top_width = scene.width + u(2 * tr[0]) - u(2 * tl[0]);
@@ -311,8 +313,9 @@ BiaxialSummary run_biaxial(const BiaxialScene& scene, const std::filesystem::pat
     if (increment > 0) {
       std::snprintf(line, sizeof line,
                     "increment %3d  eps11 %.5f  q/s2 %8.4f  epsv %+.5f  newton %2d  cuts %d  "
-                    "%.2f s (total %.1f s)\n",
-                    increment, eps11, q, epsv, iterations, cuts, w - last_wall, w);
+                    "%.2f s (total %.1f s)%s\n",
+                    increment, eps11, q, epsv, iterations, cuts, w - last_wall, w,
+                    path_controlled ? "  path" : "");
       log << line << std::flush;
     }
     last_wall = w;
@@ -354,7 +357,7 @@ BiaxialSummary run_biaxial(const BiaxialScene& scene, const std::filesystem::pat
   if (!resume) record(0, 0.0, 0, 0);
   try {
     solver.run_stage(stage, [&](const fem::IncrementReport& r) {
-      record(r.increment, r.time, r.iterations, r.cuts);
+      record(r.increment, r.time, r.iterations, r.cuts, r.path_controlled);
       if (fields) fields->write_increment(solver, r, true);
       const bool stop = control.stop_requested && control.stop_requested();
       if (control.checkpoints &&

@@ -157,8 +157,12 @@ void write_checkpoint(const std::filesystem::path& out_dir, const Checkpoint& c)
     w.attribute("has_stage_start", s.stage_start_solution.size() > 0 ? 1 : 0);
     if (s.stage_start_solution.size() > 0)
       put_vector(w, "stage_start_solution", s.stage_start_solution);
-    w.attribute("predictor_dt", s.predictor_dt);
-    if (s.predictor_dt > 0) put_vector(w, "predictor_du", s.predictor_du);
+    w.attribute("predictor_dt", s.predictor_dt);  // < 0 after a path-following snap-back
+    if (s.predictor_dt != 0) put_vector(w, "predictor_du", s.predictor_du);
+    w.attribute("path_nominal", s.path_nominal);
+    w.attribute("path_next", s.path_next);
+    w.attribute("path_ending", s.path_ending ? 1 : 0);
+    w.attribute("stage_increments", s.stage_increments);
     w.attribute("factorized_tangent_size", static_cast<double>(s.factorized_tangent.size()));
     if (!s.factorized_tangent.empty())
       w.doubles("factorized_tangent", s.factorized_tangent, s.factorized_tangent.size(), 0);
@@ -212,7 +216,15 @@ std::optional<Checkpoint> read_latest_checkpoint(const std::filesystem::path& ou
   if (count_attribute(r, "has_stage_start", 1) == 1)
     s.stage_start_solution = get_vector(r, "stage_start_solution", n_unknowns);
   s.predictor_dt = r.attribute("predictor_dt");
-  if (s.predictor_dt > 0) s.predictor_du = get_vector(r, "predictor_du", n_unknowns);
+  if (s.predictor_dt != 0) s.predictor_du = get_vector(r, "predictor_du", n_unknowns);
+  // Path following (written since path following exists; absent: a stage without it).
+  s.path_nominal = r.attribute_or("path_nominal", 0.0);
+  s.path_next = r.attribute_or("path_next", 0.0);
+  s.path_ending = r.attribute_or("path_ending", 0.0) != 0;
+  const double stage_increments = r.attribute_or("stage_increments", 0.0);
+  if (!(stage_increments >= 0 && stage_increments <= 1e9))
+    throw std::runtime_error(r.path().string() + ": attribute 'stage_increments': expected 0..1e9");
+  s.stage_increments = static_cast<int>(stage_increments);
   const std::size_t tangent_size = count_attribute(r, "factorized_tangent_size", 1e12);
   if (tangent_size > 0) s.factorized_tangent = r.doubles("factorized_tangent", tangent_size, 0);
   if (!std::isfinite(c.wall_s) || !std::isfinite(s.time) || !std::isfinite(s.predictor_dt))

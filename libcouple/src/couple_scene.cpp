@@ -109,7 +109,7 @@ BiaxialScene parse_biaxial_scene(const YAML::Node& root, const std::filesystem::
   s.file = file;
   c.keys(root, "",
          {"geometry", "rev", "sigma2", "loading", "law", "newton", "imperfection", "threads",
-          "log_iterations", "regularization"});
+          "log_iterations", "regularization", "path_following"});
   // Second-gradient regularization of the macro scale (docs/second-gradient.md), as in fem-run
   // scenes: none, or {type: second_gradient, D: > 0}.
   if (const YAML::Node r = root["regularization"]) {
@@ -271,6 +271,31 @@ BiaxialScene parse_biaxial_scene(const YAML::Node& root, const std::filesystem::
       if (cell[0] < 0 || cell[0] >= s.nx || cell[1] < 0 || cell[1] >= s.ny)
         c.fail("imperfection.cells", "cell outside the nx x ny grid");
     if (s.weak_cells.empty()) c.fail("imperfection", "give cells or elements");
+  }
+  // Path following of the loading stage: control none, lateral (indirect control of the lateral
+  // expansion) or arc_length.
+  if (const YAML::Node pf = root["path_following"]) {
+    c.keys(pf, "path_following", {"control", "increment", "max_growth", "max_increments"});
+    const std::string control = c.get<std::string>(pf, "path_following.", "control", "none");
+    auto& p = s.path_following;
+    if (control == "lateral") {
+      p.control = fem::PathControl::displacement;
+      p.terms = {{"right", 0, 1.0}, {"left", 0, -1.0}};
+    } else if (control == "arc_length") {
+      p.control = fem::PathControl::arc_length;
+    } else if (control != "none") {
+      c.fail("path_following.control", "expected none, lateral or arc_length");
+    }
+    p.increment = c.number(pf, "path_following.", "increment", 0.0);
+    if (!(p.increment >= 0)) c.fail("path_following.increment", "expected >= 0 (0: automatic)");
+    p.max_growth = c.number(pf, "path_following.", "max_growth", 1.0);
+    if (!(p.max_growth >= 1 && p.max_growth <= 1e3))
+      c.fail("path_following.max_growth", "expected 1..1000");
+    p.max_increments = c.get<int>(pf, "path_following.", "max_increments", 0);
+    if (p.max_increments < 0 || p.max_increments > 1000000)
+      c.fail("path_following.max_increments", "expected 0 (20 x loading.increments) .. 1000000");
+    if (p.control != fem::PathControl::none && s.newton.strategy == fem::NewtonStrategy::initial)
+      c.fail("path_following", "needs newton.strategy full or modified");
   }
   s.threads = c.get<int>(root, "", "threads", s.threads);
   // The bound of femdem run --threads: each thread is started up front.

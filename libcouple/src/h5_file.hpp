@@ -32,6 +32,8 @@ class Reader {
  public:
   Reader(const std::filesystem::path& path, const std::string& format, int version);
   double attribute(const char* name) const;
+  /// The attribute, or `absent` when the file has none of that name (added in a later writer).
+  double attribute_or(const char* name, double absent) const;
   std::string string_attribute(const char* name) const;
   /// Dataset as a flat array; `columns` (if > 0) must match its second dimension.
   std::vector<double> doubles(const char* name, std::size_t rows, std::size_t columns) const;

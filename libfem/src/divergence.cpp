@@ -14,10 +14,15 @@ namespace {
 // that scripts and tests matching "no convergence at t = ..." keep working.
 std::string summary(const DivergenceDiagnosis& d) {
   std::ostringstream o;
-  o << "stage '" << d.stage
-    << "': no convergence at t = " << std::to_string(d.converged_time + d.next_dt)
-    << " even with dt = " << std::to_string(d.next_dt)
-    << " (below min_step_fraction of the nominal increment)";
+  if (d.path_controlled)
+    o << "stage '" << d.stage << "': no convergence after t = " << std::to_string(d.converged_time)
+      << " even with the path-following control increment " << std::to_string(d.next_dt)
+      << " (below min_step_fraction of the nominal one)";
+  else
+    o << "stage '" << d.stage
+      << "': no convergence at t = " << std::to_string(d.converged_time + d.next_dt)
+      << " even with dt = " << std::to_string(d.next_dt)
+      << " (below min_step_fraction of the nominal increment)";
   o << "; the state stays at the last converged t = " << d.converged_time;
   if (!d.attempts.empty()) {
     const FailedAttempt& last = d.attempts.back();
@@ -154,6 +159,9 @@ std::string format_diagnosis(const DivergenceDiagnosis& d) {
     << (d.attempts.empty() ? 0.0 : d.attempts.back().dt) << "; the next, " << d.next_dt
     << ", is below the minimum " << d.min_dt << " (min_step_fraction x nominal dt " << d.nominal_dt
     << ").\n";
+  if (d.path_controlled)
+    o << "  The increment was path-controlled (Stage::path_following): each dt above is a control"
+         " increment, not a step of t.\n";
   o << "  The solver's state is the last converged one (t = " << d.converged_time << ").\n";
 
   o << "\nAttempts of this increment:\n";

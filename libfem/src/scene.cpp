@@ -197,7 +197,7 @@ YAML::Node sequence(MapReader& r, const std::string& k) {
 Stage parse_stage(const YAML::Node& node, const std::string& path, const std::string& file) {
   MapReader r(node, path, file);
   declare(r, {"name", "duration", "increments", "displacements", "pressures", "tractions",
-              "body_forces", "node_fields"});
+              "body_forces", "node_fields", "path_following"});
   Stage s;
   s.name = r.text("name", path);
   s.duration = r.number("duration", 1.0, "a number > 0", positive);
@@ -263,6 +263,38 @@ Stage parse_stage(const YAML::Node& node, const std::string& path, const std::st
     f.total = d.number("total", 0.0, "a number (change of the value over the stage)");
     d.finish();
     s.node_fields.push_back(f);
+  }
+  // Path following (docs/fem-scene.md): {control: displacement, terms: [{group, component,
+  // weight}], increment, max_growth, max_increments} or {control: arc_length, ...}.
+  if (r.has("path_following") && r.get("path_following")) {
+    MapReader d(r.get("path_following"), path + ".path_following", file);
+    declare(d, {"control", "terms", "increment", "max_growth", "max_increments"});
+    PathFollowing& pf = s.path_following;
+    pf.control = path_control_from_string(
+        d.text("control", std::nullopt, {"none", "displacement", "arc_length"}));
+    const auto terms = sequence(d, "terms");
+    for (std::size_t i = 0; i < terms.size(); ++i) {
+      MapReader t(terms[i], path + ".path_following.terms[" + std::to_string(i) + "]", file);
+      declare(t, {"group", "component", "weight"});
+      ControlTerm term;
+      term.group = t.text("group", std::nullopt);
+      term.component = t.text("component", std::nullopt, {"x", "y"}) == "x" ? 0 : 1;
+      term.weight = t.number("weight", 1.0, "a number (the term's factor)");
+      t.finish();
+      pf.terms.push_back(term);
+    }
+    if (pf.control == PathControl::displacement && pf.terms.empty())
+      d.fail(d.key("terms"), "a non-empty list of {group, component: x or y, weight}");
+    if (pf.control != PathControl::displacement && !pf.terms.empty())
+      d.fail(d.key("terms"), "no terms for control " + to_string(pf.control));
+    pf.increment =
+        d.number("increment", 0.0, "a number >= 0 (0: from the first increment)", non_negative);
+    pf.max_growth = d.number("max_growth", 1.0, "a number in [1, 1000]",
+                             [](double v) { return v >= 1 && v <= 1000; });
+    pf.max_increments =
+        d.integer("max_increments", 0, "an integer in [0, 1000000] (0: 20 x increments)",
+                  [](int v) { return v >= 0 && v <= 1000000; });
+    d.finish();
   }
   r.finish();
   return s;

@@ -37,6 +37,26 @@ std::string to_string(NewtonStrategy s) {
   return "?";
 }
 
+std::string to_string(PathControl control) {
+  switch (control) {
+    case PathControl::none:
+      return "none";
+    case PathControl::displacement:
+      return "displacement";
+    case PathControl::arc_length:
+      return "arc_length";
+  }
+  return "?";
+}
+
+PathControl path_control_from_string(const std::string& name) {
+  if (name == "none") return PathControl::none;
+  if (name == "displacement") return PathControl::displacement;
+  if (name == "arc_length") return PathControl::arc_length;
+  throw Error("unknown path-following control '" + name +
+              "' (expected none, displacement or arc_length)");
+}
+
 std::string to_string(AttemptFailure reason) {
   switch (reason) {
     case AttemptFailure::max_iterations:
@@ -121,6 +141,19 @@ struct StaticSolver::Impl {
   double stage_tau = 0.0, next_dt = 0.0;
   int stage_cuts = 0;
   Eigen::VectorXd stage_start_u;  // the bases of the prescribed DOFs
+  // Path following (Stage::path_following): the nominal and next control increment (0: not yet
+  // set by the stage's first increment), the fixed-tau approach of the stage's end, converged
+  // increments of the stage.
+  double path_nominal = 0.0, path_next = 0.0;
+  bool path_ending = false;
+  int stage_increments = 0;
+  // The attempt in progress: the constraint c . (w - u) = dl (c over every DOF, zero on the
+  // extra fields), and the tau it converged to.
+  Eigen::VectorXd control;
+  double attempt_tau = 0.0;
+  // dR/dtau (every DOF) at the last tangent assembly, computed only while path-controlled.
+  bool want_load_derivative = false;
+  Eigen::VectorXd load_derivative;
   // Set by set_state(): the next run_stage() of this stage continues it.
   bool resume_pending = false;
   std::vector<double> resume_tangent;
@@ -439,6 +472,16 @@ struct StaticSolver::Impl {
     for (int i = 0; i < static_cast<int>(order.size()); ++i) free_of_dof[order[i]] = i;
   }
 
+  // du/dtau of a prescribed DOF at tau (node-wise prescriptions by a central difference).
+  double prescribed_rate(const PrescribedDof& p, double tau) const {
+    double r = p.total / stage->duration + p.rate;
+    if (p.increment) {
+      const double h = 1e-6 * stage->duration;
+      r += (p.increment(tau + h) - p.increment(tau - h)) / (2 * h);
+    }
+    return r;
+  }
+
   void apply_prescribed(Eigen::VectorXd& w, double tau) const {
     for (const auto& p : prescribed) {
       double v = p.base + p.total * tau / stage->duration + p.rate * tau;
@@ -484,6 +527,15 @@ struct StaticSolver::Impl {
     fext.setZero(n_dof);
     if (tangent) std::fill(K.valuePtr(), K.valuePtr() + K.nonZeros(), 0.0);
     double* values = K.valuePtr();
+    // Path following: dR/dtau = K_free,prescribed du_p/dtau - df_ext/dtau, from the same element
+    // matrices (the columns of the prescribed DOFs, which the free-free K leaves out).
+    const bool load_derivative_wanted = tangent && want_load_derivative;
+    Eigen::VectorXd rate_of_dof;
+    if (load_derivative_wanted) {
+      load_derivative.setZero(n_dof);
+      rate_of_dof.setZero(n_dof);
+      for (const auto& p : prescribed) rate_of_dof(p.dof) = prescribed_rate(p, tau);
+    }
     for (std::size_t e = 0; e < mesh.elements.size(); ++e) {
       const auto& dofs = element_dofs(int(e));
       const int m = static_cast<int>(dofs.size());
@@ -497,6 +549,10 @@ struct StaticSolver::Impl {
           for (int c = 0; c < m; ++c)
             if (sl[r * m + c] >= 0) values[sl[r * m + c]] += Ke(r, c);
       }
+      if (load_derivative_wanted)
+        for (int c = 0; c < m; ++c)
+          if (free_of_dof[dofs[c]] < 0 && rate_of_dof(dofs[c]) != 0.0)
+            for (int r = 0; r < m; ++r) load_derivative(dofs[r]) += Ke(r, c) * rate_of_dof(dofs[c]);
     }
     // Follower pressure: f_ext on current geometry, load stiffness -df_ext/du in K.
     Eigen::VectorXd f;
@@ -514,6 +570,26 @@ struct StaticSolver::Impl {
       follower_pressure_force(pe.edge->type, x, p, f, stiffness ? &dfdx : nullptr);
       for (std::size_t a = 0; a < nodes.size(); ++a)
         for (int i = 0; i < 2; ++i) fext(2 * nodes[a] + i) += f(2 * a + i);
+      if (load_derivative_wanted) {
+        // f is linear in p: df/dtau = (end - start) / duration f(p = 1); and the load stiffness
+        // on the prescribed columns.
+        if (pe.end != pe.start) {
+          Eigen::VectorXd f_unit;
+          follower_pressure_force(pe.edge->type, x, 1.0, f_unit, nullptr);
+          const double dp = (pe.end - pe.start) / stage->duration;
+          for (std::size_t a = 0; a < nodes.size(); ++a)
+            for (int i = 0; i < 2; ++i) load_derivative(2 * nodes[a] + i) -= dp * f_unit(2 * a + i);
+        }
+        if (stiffness)
+          for (std::size_t b = 0; b < nodes.size(); ++b)
+            for (int k = 0; k < 2; ++k) {
+              const double rate = rate_of_dof(2 * nodes[b] + k);
+              if (rate == 0.0) continue;
+              for (std::size_t a = 0; a < nodes.size(); ++a)
+                for (int i = 0; i < 2; ++i)
+                  load_derivative(2 * nodes[a] + i) -= dfdx(2 * a + i, 2 * b + k) * rate;
+            }
+      }
       if (stiffness)
         for (std::size_t a = 0; a < nodes.size(); ++a)
           for (int i = 0; i < 2; ++i)
@@ -537,6 +613,11 @@ struct StaticSolver::Impl {
         const double ds = dX.norm() * wq;
         for (std::size_t a = 0; a < nodes.size(); ++a)
           for (int i = 0; i < 2; ++i) fext(2 * nodes[a] + i) += N(a) * t(i) * ds;
+        if (load_derivative_wanted) {
+          const Vec2 dt_dtau = (te.end - te.start) / stage->duration;
+          for (std::size_t a = 0; a < nodes.size(); ++a)
+            for (int i = 0; i < 2; ++i) load_derivative(2 * nodes[a] + i) -= N(a) * dt_dtau(i) * ds;
+        }
       }
     }
     for (const auto& [e, bf] : body_elements) {
@@ -615,25 +696,49 @@ struct StaticSolver::Impl {
   Eigen::VectorXd last_du;
   double last_dt = 0.0;
 
+  // Sum over the prescribed DOFs of c_p du_p/dtau: the constraint's derivative through tau.
+  double control_rate(double tau) const {
+    double c_tau = 0.0;
+    for (const auto& p : prescribed)
+      if (control(p.dof) != 0.0) c_tau += control(p.dof) * prescribed_rate(p, tau);
+    return c_tau;
+  }
+
+  // control_increment > 0: path-controlled (tau_new is then ignored: tau is an unknown fixed by
+  // control . (w - u) = control_increment; it converges to attempt_tau).
   bool newton(double tau_new, double dt, Eigen::VectorXd& w, Eigen::VectorXd& fint,
-              Eigen::VectorXd& fext, IncrementReport& report) {
+              Eigen::VectorXd& fext, IncrementReport& report, double control_increment = 0.0) {
     // Linear extrapolation of the previous increment: softening problems converge in far
-    // fewer iterations than from the last state with only the boundary moved.
+    // fewer iterations than from the last state with only the boundary moved. Path-controlled:
+    // scaled to satisfy the constraint exactly (run_stage checks control . last_du > 0).
+    const bool by_path = control_increment > 0;
+    double tau = tau_new;
     w = u;
-    if (last_dt > 0) w += (dt / last_dt) * last_du;
-    apply_prescribed(w, tau_new);
+    if (by_path) {
+      const double ratio = control_increment / control.dot(last_du);
+      w += ratio * last_du;
+      tau = stage_tau + ratio * last_dt;
+    } else if (last_dt > 0) {
+      w += (dt / last_dt) * last_du;
+    }
+    apply_prescribed(w, tau);
+    want_load_derivative = by_path;
+    auto constraint = [&](const Eigen::VectorXd& v) {
+      return control.dot(v - u) - control_increment;
+    };
     report.history.clear();
     // Every failure path records why (for the diagnosis if the step ends below its minimum):
     // `last` is the iteration where it stopped, `residual` the free residual there, if any.
     auto fail = [&](AttemptFailure reason, const IterationReport* last,
                     const Eigen::VectorXd* residual, std::string message) {
-      record_failure(dt, reason, report.history, last, residual, std::move(message));
+      record_failure(by_path ? control_increment : dt, reason, report.history, last, residual,
+                     std::move(message));
       return false;
     };
     try {
       auto t0 = Clock::now();
       bool have_tangent = wants_tangent(0);
-      assemble(w, tau_new, have_tangent, fint, fext);
+      assemble(w, tau, have_tangent, fint, fext);
       double assembly_time = seconds_since(t0);
       Eigen::VectorXd R = free_part(fint - fext);
       double energy0 = -1.0;
@@ -653,7 +758,9 @@ struct StaticSolver::Impl {
             report.history.back().energy_norm <= options.energy_tolerance * std::max(energy0, 0.0);
         if (!std::isfinite(ir.residual_norm))
           return fail(AttemptFailure::non_finite, &ir, &R, "non-finite residual");
-        if (residual_ok && energy_ok) {
+        const bool constraint_ok = !by_path || std::abs(constraint(w)) <= 1e-8 * control_increment;
+        if (residual_ok && energy_ok && constraint_ok) {
+          attempt_tau = tau;
           report.iterations = it;
           report.history.push_back(ir);
           log(ir, true);
@@ -670,8 +777,9 @@ struct StaticSolver::Impl {
           since_best = 0;
         } else if (options.stall_iterations > 0 && ++since_best >= options.stall_iterations) {
           report.history.push_back(ir);
-          if (ir.residual_norm <= options.stall_accept * ir.reference_force) {
+          if (ir.residual_norm <= options.stall_accept * ir.reference_force && constraint_ok) {
             // At the noise floor of the material response, and close enough: accepted.
+            attempt_tau = tau;
             report.iterations = it;
             report.accepted_at_floor = true;
             log(ir, true);
@@ -709,9 +817,26 @@ struct StaticSolver::Impl {
           return fail(AttemptFailure::factorization_failed, &ir, &R,
                       "no factorized tangent to reuse (an earlier factorization failed)");
         t0 = Clock::now();
-        const Eigen::VectorXd du_free = options.ordering == SparseOrdering::eigen_metis
-                                            ? Eigen::VectorXd(lu_eigen_metis.solve(-R))
-                                            : Eigen::VectorXd(lu.solve(-R));
+        auto solve = [&](const Eigen::VectorXd& rhs) {
+          return options.ordering == SparseOrdering::eigen_metis
+                     ? Eigen::VectorXd(lu_eigen_metis.solve(rhs))
+                     : Eigen::VectorXd(lu.solve(rhs));
+        };
+        Eigen::VectorXd du_free = solve(-R);
+        double dtau = 0.0;
+        if (by_path) {
+          // Bordered system [K q; c_f^T c_tau] [du; dtau] = -[R; g], by two solves with K:
+          // du = a + dtau b with K a = -R, K b = -q.
+          const Eigen::VectorXd b = solve(-free_part(load_derivative));
+          const Eigen::VectorXd c_free = free_part(control);
+          const double along_path = c_free.dot(b) + control_rate(tau);
+          dtau = -(constraint(w) + c_free.dot(du_free)) / along_path;
+          if (!std::isfinite(dtau) || !(std::abs(along_path) > 0))
+            return fail(AttemptFailure::non_finite, &ir, &R,
+                        "the path-following constraint does not fix tau here (c . du/dtau = 0): "
+                        "choose another control");
+          du_free += dtau * b;
+        }
         ir.solve_seconds = seconds_since(t0);
         if (!du_free.allFinite())
           return fail(AttemptFailure::non_finite, &ir, &R,
@@ -724,15 +849,19 @@ struct StaticSolver::Impl {
         // Backtracking line search on the residual norm; each trial assembles what the next
         // iteration needs, so an accepted full step costs nothing extra.
         const bool next_tangent = wants_tangent(it + 1);
-        double s = 1.0;
+        double s = 1.0, tau_try = tau;
         Eigen::VectorXd w_try, R_try;
         std::string trial_failure;  // why the last trial could not be evaluated
         t0 = Clock::now();
         for (int ls = 0;; ++ls) {
           w_try = w + s * du;
+          if (by_path) {
+            tau_try = tau + s * dtau;
+            apply_prescribed(w_try, tau_try);
+          }
           bool ok = true;
           try {
-            assemble(w_try, tau_new, next_tangent, fint, fext);
+            assemble(w_try, tau_try, next_tangent, fint, fext);
             R_try = free_part(fint - fext);
             ok = R_try.allFinite();
             if (!ok) trial_failure = "non-finite residual";
@@ -758,6 +887,7 @@ struct StaticSolver::Impl {
         log(ir, false);
         w = w_try;
         R = R_try;
+        tau = tau_try;
         have_tangent = next_tangent;
       }
     } catch (const EvaluationFailure& e) {
@@ -985,6 +1115,27 @@ void StaticSolver::run_stage(const Stage& stage, const IncrementCallback& on_con
     m.next_dt = nominal;
     m.stage_cuts = 0;
     m.last_dt = 0.0;  // no predictor across stages: the loading changes
+    m.path_nominal = m.path_next = 0.0;
+    m.path_ending = false;
+    m.stage_increments = 0;
+  }
+  const PathFollowing& path = stage.path_following;
+  const bool path_following = path.control != PathControl::none;
+  if (path_following) {
+    auto refuse = [&](const std::string& what) {
+      throw Error("stage '" + stage.name + "': path_following: " + what);
+    };
+    if (m.options.strategy == NewtonStrategy::initial)
+      refuse(
+          "needs the Newton strategy full or modified (initial never reassembles the tangent, "
+          "whose prescribed columns the constraint needs)");
+    if (!(path.increment >= 0) || !std::isfinite(path.increment))
+      refuse("increment must be >= 0 (0: from the first increment)");
+    if (!(path.max_growth >= 1) || !std::isfinite(path.max_growth))
+      refuse("max_growth must be >= 1");
+    if (path.max_increments < 0) refuse("max_increments must be >= 0");
+    if (path.control == PathControl::displacement && path.terms.empty())
+      refuse("control 'displacement' needs at least one term {group, component, weight}");
   }
   m.failed_attempts.clear();
   m.stage_name = stage.name;
@@ -998,41 +1149,131 @@ void StaticSolver::run_stage(const Stage& stage, const IncrementCallback& on_con
     m.resume_tangent.clear();
     m.factorize_restored();
   }
+  // Displacement control: the mean of each term's component over its group's nodes.
+  Eigen::VectorXd term_control;
+  if (path.control == PathControl::displacement) {
+    term_control.setZero(m.n_dof);
+    for (const auto& t : path.terms) {
+      const auto& nodes = m.mesh.group(t.group).nodes;
+      if (nodes.empty() || t.component < 0 || t.component > 1)
+        throw Error("stage '" + stage.name + "': path_following term on group '" + t.group +
+                    "': no node, or component not 0 (x) or 1 (y)");
+      for (int n : nodes) term_control(2 * n + t.component) += t.weight / double(nodes.size());
+    }
+  }
+  const int max_increments = path.max_increments > 0 ? path.max_increments : 20 * stage.increments;
   const double min_dt = nominal * m.options.min_step_fraction;
   Eigen::VectorXd w, fint, fext;
   while (m.stage_tau < stage.duration * (1 - 1e-12)) {
+    // Path-controlled after the stage's first increment, until the predicted tau passes the
+    // stage's end: from there at fixed tau, so that the stage ends exactly at its duration.
+    bool by_path = path_following && m.path_nominal > 0 && !m.path_ending;
+    double control_increment = 0.0;
+    if (by_path) {
+      if (path.control == PathControl::arc_length) {
+        // Updated normal plane: c = the last increment's displacements, normalized.
+        m.control.setZero(m.n_dof);
+        m.control.head(m.n_u) = m.last_du.head(m.n_u);
+        const double length = m.control.norm();
+        if (length > 0) m.control /= length;
+      } else {
+        m.control = term_control;
+      }
+      const double along = m.control.dot(m.last_du);
+      if (!(along > 0))
+        throw Error("stage '" + stage.name +
+                    "': path_following: the control quantity did not "
+                    "increase over the last increment (" +
+                    std::to_string(along) +
+                    "); choose a control that grows under this loading, or flip its weights");
+      control_increment = m.path_next;
+      if (m.stage_tau + control_increment / along * m.last_dt >= stage.duration * (1 - 1e-12)) {
+        m.path_ending = true;
+        m.next_dt = stage.duration - m.stage_tau;
+        by_path = false;
+        control_increment = 0.0;
+      }
+    }
     const double dt = std::min(m.next_dt, stage.duration - m.stage_tau);
     IncrementReport report;
-    if (m.options.log)
-      *m.options.log << "  increment " << m.increments + 1 << ": t = " << m.time + dt
-                     << " (dt = " << dt << ")\n";
-    if (m.newton(m.stage_tau + dt, dt, w, fint, fext, report)) {
+    if (m.options.log) {
+      if (by_path)
+        *m.options.log << "  increment " << m.increments + 1
+                       << ": path-controlled (dl = " << control_increment << ")\n";
+      else
+        *m.options.log << "  increment " << m.increments + 1 << ": t = " << m.time + dt
+                       << " (dt = " << dt << ")\n";
+    }
+    if (m.newton(m.stage_tau + dt, dt, w, fint, fext, report, control_increment)) {
+      const double dtau = by_path ? m.attempt_tau - m.stage_tau : dt;
       m.last_du = w - m.u;
-      m.last_dt = dt;
+      m.last_dt = dtau;
       for (auto& b : m.blocks) b.model->commit();
       m.u = w;
       if (m.formulation) m.u_nodal = m.u.head(m.n_u);
       m.F_conv = m.F_trial;
       m.P_conv = m.P_trial;
       m.reaction_force = fint - fext;
-      m.stage_tau += dt;
-      m.time += dt;
+      m.stage_tau += dtau;
+      m.time += dtau;
       ++m.increments;
+      ++m.stage_increments;
       report.increment = m.increments;
       report.time = m.time;
-      report.dt = dt;
+      report.dt = dtau;
       report.cuts = m.stage_cuts;
+      report.path_controlled = by_path;
+      report.control_increment = control_increment;
       m.stage_cuts = 0;
       m.failed_attempts.clear();
       // The next step size is decided before the callback, so that a state() taken there
       // continues with it.
-      m.next_dt = report.iterations <= m.options.easy_iterations
-                      ? std::min(nominal, dt * m.options.grow_factor)
-                      : dt;
+      const bool easy = report.iterations <= m.options.easy_iterations;
+      if (by_path) {
+        m.path_next = easy ? std::min(path.max_growth * m.path_nominal,
+                                      control_increment * m.options.grow_factor)
+                           : control_increment;
+      } else {
+        m.next_dt = easy ? std::min(nominal, dt * m.options.grow_factor) : dt;
+        if (path_following && m.path_nominal == 0) {
+          // The stage's first increment sets the nominal control increment, scaled to the
+          // nominal step: that of the terms, or the length of the increment (arc length).
+          const double grown = path.control == PathControl::arc_length
+                                   ? m.last_du.head(m.n_u).norm()
+                                   : term_control.dot(m.last_du);
+          m.path_nominal = path.increment > 0 ? path.increment : grown * nominal / dt;
+          if (!(m.path_nominal > 0))
+            throw Error("stage '" + stage.name +
+                        "': path_following: the control quantity did "
+                        "not increase over the first increment; choose a control that grows "
+                        "under this loading, or flip its weights");
+          m.path_next = m.path_nominal;
+        }
+      }
       if (on_converged) on_converged(report);
+      if (path_following && m.stage_increments >= max_increments &&
+          m.stage_tau < stage.duration * (1 - 1e-12))
+        throw Error(
+            "stage '" + stage.name + "': path_following: " + std::to_string(m.stage_increments) +
+            " increments (max_increments) and t = " + std::to_string(m.stage_tau) + " of " +
+            std::to_string(stage.duration) + ": the path does not reach the end of the loading");
     } else {
       m.failed_attempts.push_back(m.attempt_failure);
       ++m.stage_cuts;
+      if (by_path) {
+        m.path_next = control_increment * m.options.cut_factor;
+        if (m.options.log)
+          *m.options.log << "  not converged (" << to_string(m.attempt_failure.reason)
+                         << "): cutting the control increment to " << m.path_next << "\n";
+        if (m.path_next < m.path_nominal * m.options.min_step_fraction) {
+          DivergenceDiagnosis d =
+              m.diagnose(stage, m.path_nominal, m.path_nominal * m.options.min_step_fraction);
+          d.next_dt = m.path_next;
+          d.path_controlled = true;
+          throw DivergenceError(std::move(d));
+        }
+        continue;
+      }
       m.next_dt = dt * m.options.cut_factor;
       if (m.options.log)
         *m.options.log << "  not converged (" << to_string(m.attempt_failure.reason)
@@ -1058,10 +1299,14 @@ SolverState StaticSolver::state() const {
   s.next_dt = m.next_dt;
   s.cuts = m.stage_cuts;
   s.stage_start_solution = m.stage_start_u;
-  if (m.last_dt > 0) {
+  if (m.last_dt != 0) {
     s.predictor_du = m.last_du;
     s.predictor_dt = m.last_dt;
   }
+  s.path_nominal = m.path_nominal;
+  s.path_next = m.path_next;
+  s.path_ending = m.path_ending;
+  s.stage_increments = m.stage_increments;
   if (m.options.strategy == NewtonStrategy::initial && m.factorized && m.K.nonZeros() > 0)
     s.factorized_tangent.assign(m.K.valuePtr(), m.K.valuePtr() + m.K.nonZeros());
   return s;
@@ -1084,6 +1329,9 @@ void StaticSolver::set_state(const SolverState& s) {
   require(s.stage_name.empty() || s.stage_start_solution.size() == m.n_dof,
           "stage start solution of the wrong size");
   require(s.predictor_dt == 0.0 || s.predictor_du.size() == m.n_dof, "predictor of the wrong size");
+  require(std::isfinite(s.path_nominal) && s.path_nominal >= 0 && std::isfinite(s.path_next) &&
+              s.path_next >= 0 && s.stage_increments >= 0,
+          "non-finite or negative path-following increments");
   require(std::isfinite(s.time) && s.increments >= 0 && std::isfinite(s.stage_time) &&
               s.stage_time >= 0 && (s.stage_name.empty() || s.next_dt > 0) && s.cuts >= 0 &&
               s.solution.allFinite() && s.reaction_force.allFinite() &&
@@ -1108,6 +1356,10 @@ void StaticSolver::set_state(const SolverState& s) {
   m.stage_start_u = s.stage_start_solution;
   m.last_dt = s.predictor_dt;
   m.last_du = s.predictor_du;
+  m.path_nominal = s.path_nominal;
+  m.path_next = s.path_next;
+  m.path_ending = s.path_ending;
+  m.stage_increments = s.stage_increments;
   m.resume_tangent = s.factorized_tangent;
   m.resume_pending = !s.stage_name.empty();
 }

@@ -429,7 +429,15 @@ def main():
             ("rev", f"rev:\n  file: {rev_h5}\n", "", "missing required key"),
             ("loading.increments", "increments: 1", "increments: [1]", "list where number"),
             ("newton.max_iterations", "max_iterations: 10", "max_iterations: 1e400",
-             "1e400 where integer")]:
+             "1e400 where integer"),
+            ("path_following.control", "threads: 1", "threads: 1\npath_following: {control: riks}",
+             "unknown name"),
+            ("path_following.max_growth", "threads: 1",
+             "threads: 1\npath_following: {control: lateral, max_growth: 0.5}", "below 1"),
+            ("path_following.increment", "threads: 1",
+             "threads: 1\npath_following: {control: arc_length, increment: -1}", "negative"),
+            ("path_following.stride", "threads: 1",
+             "threads: 1\npath_following: {control: arc_length, stride: 2}", "unknown key")]:
         couple_case(f"{key}: {label}", sub(couple_valid, old, bad), ["scene.yaml", key])
     couple_case("rev.config.d_min_over_d_max: inconsistent (> 1)",
                 sub(couple_valid, f"file: {rev_h5}", "config: {n_grains: 20, d_min_over_d_max: 1.5}"),
@@ -468,7 +476,15 @@ def main():
              "", "missing required key"),
             ("mesh.rectangle.weak_cells[0]", "element: Q4}", "element: Q4, weak_cells: [[2, 0]]}",
              "weak cell outside the mesh"),
-            ("lid", "group: top,", "group: lid,", "group not in the mesh")]:
+            ("lid", "group: top,", "group: lid,", "group not in the mesh"),
+            ("stages[0].path_following.control", "  - increments: 1\n",
+             "  - increments: 1\n    path_following: {control: riks}\n", "unknown name"),
+            ("stages[0].path_following.terms", "  - increments: 1\n",
+             "  - increments: 1\n    path_following: {control: displacement}\n",
+             "displacement control without terms"),
+            ("stages[0].path_following.terms[0].component", "  - increments: 1\n",
+             "  - increments: 1\n    path_following: {control: displacement, terms: "
+             "[{group: top, component: z}]}\n", "component not x or y")]:
         fem_case(f"{key}: {label}", sub(FEM_SCENE, old, bad), ["scene.yaml", key])
     fem_case("stages: map where list", FEM_SCENE.split("stages:")[0] + "stages: {increments: 1}\n",
              ["scene.yaml", "stages"])

@@ -83,3 +83,19 @@ add_test(NAME couple.cycling_policy
     $<TARGET_FILE:femdem> run --scene ${data}/noisy_peak.yaml --out $d/on --quiet || exit 1; \
     tail -1 $d/on/history.csv | cut -d, -f3 | grep -q '^0.012$' && echo 'cycling policy: completed to 1.2 %'")
 set_tests_properties(couple.cycling_policy PROPERTIES TIMEOUT 300 PASS_REGULAR_EXPRESSION "completed to 1.2 %")
+
+# Path following (docs/couple.md): arc length through the REVs' peak to the end of the loading,
+# every increment after the first path-controlled; killed inside the 6th checkpoint write and
+# resumed, the run ends with the uninterrupted history (all columns but wall_s).
+add_test(NAME couple.path_following
+  COMMAND sh -c "set -u; d=${CMAKE_CURRENT_BINARY_DIR}/path-following; rm -rf $d; mkdir -p $d; \
+    $<TARGET_FILE:femdem> run --scene ${data}/path_peak.yaml --out $d/ref > $d/ref.log 2>&1 || exit 1; \
+    tail -1 $d/ref/history.csv | cut -d, -f3 | grep -q '^0.012$' || { echo 'FAIL: not at 1.2 %'; exit 1; }; \
+    n=$(grep -c 'cuts.*path' $d/ref.log); all=$(grep -c 'femdem run: increment' $d/ref.log); \
+    [ $n -ge 5 ] && [ $n -lt $all ] || { echo \"FAIL: $n of $all increments path-controlled\"; exit 1; }; \
+    FEMDEM_TEST_KILL_IN_CHECKPOINT=6 $<TARGET_FILE:femdem> run --scene ${data}/path_peak.yaml --out $d/killed --quiet > /dev/null 2>&1 && { echo 'FAIL: not killed'; exit 1; }; \
+    $<TARGET_FILE:femdem> run --resume $d/killed --quiet > /dev/null 2>&1 || exit 1; \
+    for r in ref killed; do cut -d, -f10 --complement $d/$r/history.csv > $d/$r.csv; done; \
+    cmp $d/ref.csv $d/killed.csv && echo \"path following: $n of $all increments path-controlled, resumed = uninterrupted\"")
+set_tests_properties(couple.path_following PROPERTIES TIMEOUT 300 LABELS couple
+  PASS_REGULAR_EXPRESSION "resumed = uninterrupted")

@@ -11,6 +11,7 @@ set(fem_tests
   test_fem_softening
   test_fem_restart
   test_fem_divergence
+  test_fem_path_following
 )
 foreach(t ${fem_tests})
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${t}.cpp)

@@ -11,5 +11,11 @@ law:
   inertial_number: 1.0e-3
   tangent: condensed     # 4.5x fewer Newton iterations than elastic on this case (docs/couple.md)
   relaxation: {unbalanced_tolerance: 0, kinetic_tolerance: 0, max_steps: 200, per_deform_step: 0.3}
-newton: {strategy: full, residual_tolerance: 2.0e-2, max_iterations: 30}
+# The cycling policy (docs/couple.md): after the peak a 400-grain REV's relaxation noise can sit
+# near the tolerance; an attempt that stops decreasing for 4 iterations at |R|/ref <= 5e-2 is
+# accepted at the noise floor (counted in history.csv) instead of cutting the step to nothing.
+newton: {strategy: full, residual_tolerance: 2.0e-2, max_iterations: 30, stall_iterations: 4, stall_accept: 5.0e-2}
+# Path following (docs/couple.md): the lateral expansion of the specimen controls each increment
+# after the first, so the top may move back if the band makes the response snap back.
+path_following: {control: lateral, max_growth: 2}
 imperfection: {cells: [[0, 5]], p_star: 0.5}

@@ -48,6 +48,10 @@ struct BiaxialScene {
   /// Second-gradient regularization of the macro scale (off by default): the REV still gives
   /// the first-gradient stress (docs/second-gradient.md).
   fem::Regularization regularization;
+  /// Path following of the loading stage (off by default; docs/couple.md): `lateral` controls
+  /// the lateral expansion (mean x displacement of the right side minus the left's), which grows
+  /// through the peak and the sliding of a band; `arc_length` the increment's length.
+  fem::PathFollowing path_following;
 };
 
 /// Parses and validates; unknown keys and bad values throw std::runtime_error naming the file and

@@ -63,6 +63,39 @@ struct ImposedNodeField {
   double total = 0.0;
 };
 
+/// One term of an indirect displacement control: weight times the mean of displacement
+/// component `component` (0: x, 1: y) over the nodes of `group`.
+struct ControlTerm {
+  std::string group;
+  int component = 0;
+  double weight = 1.0;
+};
+
+/// How the increments of a stage are chosen (docs/fem.md, "Path following").
+enum class PathControl {
+  none,  ///< the stage parameter tau advances by the step size (load or displacement control)
+  displacement,  ///< indirect displacement control: c(u) = sum of the terms grows by `increment`
+  arc_length     ///< updated normal plane (Riks-Ramm) in the space of every displacement
+};
+
+/// Path following: tau (which scales every load and imposed displacement of the stage) becomes
+/// an unknown of each increment, fixed by one linear constraint c . (u - u_n) = dl solved with
+/// Newton (bordered: two solves with the same factorization). tau may then decrease, so the
+/// response is followed through a peak and a snap-back. The stage's first increment runs at the
+/// nominal step (it gives the direction and, by default, dl); the stage ends when tau reaches
+/// its duration, the last increment(s) again at a fixed tau so that it ends exactly there.
+struct PathFollowing {
+  PathControl control = PathControl::none;
+  std::vector<ControlTerm> terms;  ///< displacement control only
+  /// dl of an increment (displacement control: in units of the terms; arc length: a length in
+  /// displacement space). 0: the first increment's, scaled to the nominal step.
+  double increment = 0.0;
+  double max_growth = 1.0;  ///< dl may grow up to max_growth x its nominal value
+  int max_increments = 0;   ///< Error beyond this many increments in the stage (0: 20 x increments)
+};
+std::string to_string(PathControl control);
+PathControl path_control_from_string(const std::string& name);
+
 /// A loading stage: `increments` nominal increments over `duration`.
 struct Stage {
   std::string name = "stage";
@@ -74,6 +107,7 @@ struct Stage {
   std::vector<TractionLoad> tractions;
   std::vector<BodyForce> body_forces;
   std::vector<ImposedNodeField> node_fields;
+  PathFollowing path_following;
 };
 
 /// Nodal force of a pressure p on one boundary line with current node positions x (domain on

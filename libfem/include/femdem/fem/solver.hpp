@@ -84,6 +84,11 @@ struct IncrementReport {
   int cuts = 0;  ///< failed attempts before this one converged
   /// Accepted by the cycling policy at |R| / reference <= stall_accept, not at the tolerance.
   bool accepted_at_floor = false;
+  /// Path following (Stage::path_following): this increment was set by the constraint, with
+  /// control increment `control_increment`; dt is then the resulting change of tau, which may be
+  /// negative (a snap-back).
+  bool path_controlled = false;
+  double control_increment = 0.0;
   std::vector<IterationReport> history;
 };
 
@@ -106,7 +111,12 @@ struct SolverState {
   int cuts = 0;                          ///< failed attempts since the last converged increment
   Eigen::VectorXd stage_start_solution;  ///< the solution when the stage began (prescribed bases)
   Eigen::VectorXd predictor_du;          ///< the last converged increment (the predictor)
-  double predictor_dt = 0.0;
+  double predictor_dt = 0.0;             ///< its change of tau (0: no predictor; < 0: snap-back)
+  /// Path following: the nominal and the next control increment (0: not yet set), whether the
+  /// stage's end is being approached at fixed tau, converged increments in the stage.
+  double path_nominal = 0.0, path_next = 0.0;
+  bool path_ending = false;
+  int stage_increments = 0;
   /// NewtonStrategy::initial only: the values of the matrix factorized at the stage's first
   /// iteration, reused by every later increment (empty otherwise).
   std::vector<double> factorized_tangent;
@@ -170,6 +180,9 @@ struct DivergenceDiagnosis {
   std::vector<IterationReport> last_history;    ///< Newton iterations of the last attempt
   std::vector<ResidualNode> largest_residuals;  ///< at most 5, largest |residual| first
   std::vector<FlaggedPoint> points;             ///< the Gauss points flagged in the last attempt
+  /// The increment was path-controlled: nominal_dt, min_dt, next_dt and the attempts' dt are
+  /// control increments (Stage::path_following), not steps of tau.
+  bool path_controlled = false;
 };
 
 /// Thrown by run_stage when the step falls below min_step_fraction of the nominal one; the
