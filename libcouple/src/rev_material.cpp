@@ -36,24 +36,37 @@ std::string to_string(TangentKind kind) {
   return "?";
 }
 
-PointResponse drive_rev(dem::Rev& rev, const dem::RevState& start, const Eigen::Matrix2d& F_target,
-                        const RevLawOptions& options) {
-  rev.set_state(start);
+DrivePlan plan_drive(const dem::RevState& start, const Eigen::Matrix2d& F_target,
+                     const RevLawOptions& options) {
   const Eigen::Matrix2d F_n = dem::deformation_gradient(start);
   // Spectral norm of the change (rotation-invariant; the largest |component| for a diagonal
   // change), so that a superposed rotation does not change the number of DEM steps.
   const Eigen::JacobiSVD<Eigen::Matrix2d> svd(F_target - F_n);
   const double change = svd.singularValues()(0);
-  const double duration = change / options.inertial_number;
-  rev.deform_to(F_target, duration);
+  DrivePlan plan;
+  plan.duration = change / options.inertial_number;
   // The same step count as deform_to's.
-  const double deform_steps = std::max(1.0, std::ceil(duration / start.time_step - 1e-9));
-  std::uint64_t cap = options.max_relax_steps;
+  const double deform_steps = std::max(1.0, std::ceil(plan.duration / start.time_step - 1e-9));
+  plan.relax_cap = options.max_relax_steps;
   if (options.relax_per_deform_step > 0.0)
-    cap = std::min<std::uint64_t>(
-        cap, static_cast<std::uint64_t>(options.relax_per_deform_step * deform_steps));
+    plan.relax_cap = std::min<std::uint64_t>(
+        plan.relax_cap, static_cast<std::uint64_t>(options.relax_per_deform_step * deform_steps));
+  return plan;
+}
+
+PointResponse drive_rev(dem::Rev& rev, const dem::RevState& start, const Eigen::Matrix2d& F_target,
+                        const RevLawOptions& options) {
+  return drive_rev(rev, start, F_target, plan_drive(start, F_target, options), options);
+}
+
+PointResponse drive_rev(dem::Rev& rev, const dem::RevState& start, const Eigen::Matrix2d& F_target,
+                        const DrivePlan& plan, const RevLawOptions& options) {
+  rev.set_state(start);
+  rev.deform_to(F_target, plan.duration);
+  const double deform_steps = std::max(1.0, std::ceil(plan.duration / start.time_step - 1e-9));
   PointResponse r;
-  r.relax_steps = rev.relax(options.unbalanced_tolerance, options.kinetic_tolerance, cap);
+  r.relax_steps =
+      rev.relax(options.unbalanced_tolerance, options.kinetic_tolerance, plan.relax_cap);
   r.sigma = rev.contact_stress();
   r.drive_steps = static_cast<std::uint64_t>(deform_steps);
   return r;
@@ -347,15 +360,34 @@ PointResult evaluate_rev_point(const dem::RevState& converged, const fem::Mat2& 
       result.A = spatial_to_material_tangent(c, result.sigma, F);
     } else {
       const double h = options.perturbation;
+      // Every probe follows the trial's plan (deformation duration, relaxation cap): the
+      // relaxation left unfinished depends on the path length, so probes with their own plans
+      // (their change differs from the trial's by h) differentiate the path length too, which at
+      // small increments swamps the dependence on F (docs/couple.md). A trial that barely moves
+      // gets the plan of a change h.
+      const Eigen::Matrix2d F_frame = Q * F * Q.transpose();
+      DrivePlan plan = plan_drive(converged, F_frame, options);
+      const DrivePlan plan_h = plan_drive(
+          converged, dem::deformation_gradient(converged) + h * Eigen::Matrix2d::Identity(),
+          options);
       dem::Rev probe(converged);
+      Eigen::Matrix2d P_base = result.P;
+      if (plan.duration < plan_h.duration) {
+        // The trial again with the longer plan, so that the differences share their base.
+        plan = plan_h;
+        const PointResponse base = drive_rev(probe, converged, F_frame, plan, options);
+        result.dem_steps += base.relax_steps + base.drive_steps;
+        P_base = first_piola(s2 * Q.transpose() * base.sigma * Q, F);
+      }
       for (int k = 0; k < 2; ++k)
         for (int L = 0; L < 2; ++L) {
           Eigen::Matrix2d Fp = F;
           Fp(k, L) += h;
-          const PointResponse rp = drive_rev(probe, converged, Q * Fp * Q.transpose(), options);
+          const PointResponse rp =
+              drive_rev(probe, converged, Q * Fp * Q.transpose(), plan, options);
           result.dem_steps += rp.relax_steps + rp.drive_steps;
           const Eigen::Matrix2d Pp = first_piola(s2 * Q.transpose() * rp.sigma * Q, Fp);
-          const Eigen::Matrix2d dP = (Pp - result.P) / h;
+          const Eigen::Matrix2d dP = (Pp - P_base) / h;
           for (int i = 0; i < 2; ++i)
             for (int J = 0; J < 2; ++J) result.A(2 * i + J, 2 * k + L) = dP(i, J);
         }

@@ -69,9 +69,22 @@ PointResult evaluate_rev_point(const dem::RevState& converged, const fem::Mat2& 
 /// Work done on the cell since the reference state per unit reference area, physical units.
 double work_density(const dem::RevState& state, double sigma2);
 
+/// How an REV is driven from its converged state: the duration of the deformation (the size
+/// of the change over the inertial number) and the relaxation cap that follows from it.
+struct DrivePlan {
+  double duration = 0.0;
+  std::uint64_t relax_cap = 0;
+};
+DrivePlan plan_drive(const dem::RevState& start, const Eigen::Matrix2d& F_target,
+                     const RevLawOptions& options);
+
 /// Restore `start` into `rev`, drive it to F_target at `rate`, relax. Returns the response.
 PointResponse drive_rev(dem::Rev& rev, const dem::RevState& start, const Eigen::Matrix2d& F_target,
                         const RevLawOptions& options);
+/// The same with a given plan (the perturbation tangent drives its probes with the plan of the
+/// trial they differentiate, so that the difference is that of F alone, not of the path length).
+PointResponse drive_rev(dem::Rev& rev, const dem::RevState& start, const Eigen::Matrix2d& F_target,
+                        const DrivePlan& plan, const RevLawOptions& options);
 
 /// The spatial tangent of the contact network under an affine motion of the grains (no
 /// relaxation, no grain rotation, contacts frozen), REV units:
