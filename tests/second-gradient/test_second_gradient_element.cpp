@@ -289,3 +289,83 @@ TEST_CASE("NewtonOptions::on_iteration is called after every Newton iteration", 
   CHECK(seen.size() > 3);
   CHECK(seen.back().residual_norm <= 1e-8 * seen.back().reference_force);
 }
+
+TEST_CASE("second gradient, large strain: a superposed rigid rotation rotates the solution",
+          "[element]") {
+  // Frame indifference of the total Lagrangian form: with x' = R x the fields must become
+  // u' = R (X + u) - X, v' = R (I + v) - I (v relaxes F - I), lambda' = R lambda, and every nodal
+  // force R f. The double stress D grad_X v rotates with its first index, so the energy
+  // D/2 |grad_X v|^2 is unchanged. The boundary is bent (a quadratic field: grad grad u != 0)
+  // so that the second-gradient terms work; the interior is free.
+  const fem::Mesh mesh = distorted_patch();
+  const std::vector<int> boundary = boundary_nodes(mesh);
+  auto bent = [](const Vec2& X) {
+    return Vec2(0.08 * X(0) * X(1) + 0.05 * X(1) * X(1), -0.06 * X(0) * X(0) + 0.04 * X(0) * X(1));
+  };
+  const double angle = 0.7;
+  Mat2 R;
+  R << std::cos(angle), -std::sin(angle), std::sin(angle), std::cos(angle);
+  auto solve = [&](bool rotated) {
+    fem::NewtonOptions opt;
+    opt.residual_tolerance = 1e-13;
+    opt.absolute_tolerance = 1e-14;
+    auto law = fem::make_neo_hookean({1.0, 0.3});
+    auto s = std::make_unique<fem::StaticSolver>(
+        mesh, fem::Kinematics::large,
+        std::vector<fem::MaterialAssignment>{
+            {"domain", std::make_shared<fem::PointwiseMaterial>(law)}},
+        opt, second_gradient(0.05));
+    fem::Stage st;
+    st.name = rotated ? "rotated" : "bent";
+    st.increments = 4;
+    for (int n : boundary) {
+      const Vec2 X = mesh.nodes[n];
+      const Vec2 u = rotated ? Vec2(R * (X + bent(X)) - X) : bent(X);
+      for (int i = 0; i < 2; ++i)
+        st.node_displacements.push_back({n, i, [v = u(i)](double tau) { return v * tau; }});
+    }
+    s->run_stage(st);
+    return s;
+  };
+  const auto plain = solve(false);
+  const auto turned = solve(true);
+  Eigen::VectorXd f_plain, f_turned;
+  plain->internal_force_and_tangent(f_plain, nullptr);
+  turned->internal_force_and_tangent(f_turned, nullptr);
+  const Eigen::VectorXd& a = plain->solution();
+  const Eigen::VectorXd& b = turned->solution();
+  double worst_u = 0, worst_v = 0, worst_lambda = 0, worst_f = 0, largest_f = 0;
+  for (std::size_t n = 0; n < mesh.nodes.size(); ++n) {
+    const Vec2 X = mesh.nodes[n];
+    const Vec2 u(a(2 * n), a(2 * n + 1)), u_turned(b(2 * n), b(2 * n + 1));
+    worst_u = std::max(worst_u, (u_turned - (R * (X + u) - X)).norm());
+    const Vec2 f(f_plain(2 * n), f_plain(2 * n + 1)), g(f_turned(2 * n), f_turned(2 * n + 1));
+    worst_f = std::max(worst_f, (g - R * f).norm());
+    largest_f = std::max(largest_f, f.norm());
+    if (plain->node_field_dof(int(n), 0) < 0) continue;
+    Mat2 v, v_turned;
+    for (int c = 0; c < 4; ++c) {
+      v(c / 2, c % 2) = a(plain->node_field_dof(int(n), c));
+      v_turned(c / 2, c % 2) = b(turned->node_field_dof(int(n), c));
+    }
+    worst_v = std::max(
+        worst_v,
+        (v_turned - (R * (Mat2::Identity() + v) - Mat2::Identity())).cwiseAbs().maxCoeff());
+  }
+  for (std::size_t e = 0; e < mesh.elements.size(); ++e) {
+    Mat2 l, l_turned;
+    for (int c = 0; c < 4; ++c) {
+      l(c / 2, c % 2) = a(plain->element_field_dof(int(e), c));
+      l_turned(c / 2, c % 2) = b(turned->element_field_dof(int(e), c));
+    }
+    worst_lambda = std::max(worst_lambda, (l_turned - R * l).cwiseAbs().maxCoeff());
+  }
+  INFO("u " << worst_u << ", v " << worst_v << ", lambda " << worst_lambda << ", f " << worst_f
+            << " of " << largest_f);
+  CHECK(largest_f > 1e-3);  // the bending loads the patch
+  // Measured: 4e-16, 2e-15, 3e-15, 2e-15 (Newton to 1e-13).
+  CHECK(worst_u < 1e-12);
+  CHECK(worst_v < 1e-11);
+  CHECK(worst_lambda < 1e-11);
+  CHECK(worst_f < 1e-11 * std::max(1.0, largest_f));
+}
