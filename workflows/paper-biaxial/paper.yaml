@@ -11,11 +11,15 @@ law:
   inertial_number: 1.0e-3
   tangent: condensed     # 4.5x fewer Newton iterations than elastic on this case (docs/couple.md)
   relaxation: {unbalanced_tolerance: 0, kinetic_tolerance: 0, max_steps: 200, per_deform_step: 0.3}
-# The cycling policy (docs/couple.md): after the peak a 400-grain REV's relaxation noise can sit
-# near the tolerance; an attempt that stops decreasing for 4 iterations at |R|/ref <= 5e-2 is
-# accepted at the noise floor (counted in history.csv) instead of cutting the step to nothing.
-newton: {strategy: full, residual_tolerance: 2.0e-2, max_iterations: 30, stall_iterations: 4, stall_accept: 5.0e-2}
+# Newton: the tolerance must sit above the REVs' relaxation noise in P(F) (docs/couple.md, the
+# rule tying the two). Before the peak 2e-2 is above it; after the peak the 400-grain REVs in
+# the band leave |R|/ref at 2e-2 .. 4e-2 whatever the step (measured: femdem run with
+# log_iterations), so the tolerance is 4e-2, and the cycling policy accepts an attempt that
+# stops decreasing for 4 iterations at |R|/ref <= 8e-2 (counted in history.csv) instead of
+# cutting the step to nothing. (The run in out-paper/: increments 1-20 under displacement
+# control, 21-36 with path following (max_growth 2), both with 2e-2 and 5e-2; then this.)
+newton: {strategy: full, residual_tolerance: 4.0e-2, max_iterations: 30, stall_iterations: 4, stall_accept: 8.0e-2}
 # Path following (docs/couple.md): the lateral expansion of the specimen controls each increment
 # after the first, so the top may move back if the band makes the response snap back.
-path_following: {control: lateral, max_growth: 2}
+path_following: {control: lateral, max_growth: 4}
 imperfection: {cells: [[0, 5]], p_star: 0.5}
