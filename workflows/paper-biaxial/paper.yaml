@@ -19,7 +19,9 @@ law:
 # cutting the step to nothing. (The run in out-paper/: increments 1-20 under displacement
 # control, 21-36 with path following (max_growth 2), both with 2e-2 and 5e-2; then this.)
 newton: {strategy: full, residual_tolerance: 4.0e-2, max_iterations: 30, stall_iterations: 4, stall_accept: 8.0e-2}
-# Path following (docs/couple.md): the lateral expansion of the specimen controls each increment
-# after the first, so the top may move back if the band makes the response snap back.
-path_following: {control: lateral, max_growth: 4}
+# Path following (docs/couple.md) is off: with the lateral control (increments 21-100 of the
+# run in out-paper/) the increments after the peak were small in the top's displacement (the
+# specimen widened at an almost fixed top, tau went back 4 times by < 1e-4 relative), 0.016 %
+# of axial strain per minute; displacement control with the tolerance above went on from there.
+# path_following: {control: lateral, max_growth: 4}
 imperfection: {cells: [[0, 5]], p_star: 0.5}
