@@ -22,11 +22,22 @@ constexpr double eps_p = sigma_p / E;
 constexpr double residual_modulus = 1e-6 * E;  // of a broken cell (none would leave its mid-side
                                                // nodes free in y: a singular tangent)
 
+// dP_iJ / dF_kL of P = E sym(F - I): E/2 (d_ik d_JL + d_iL d_Jk).
+Mat4 elasticity() {
+  Mat4 A = Mat4::Zero();
+  for (int i = 0; i < 2; ++i)
+    for (int J = 0; J < 2; ++J)
+      for (int k = 0; k < 2; ++k)
+        for (int L = 0; L < 2; ++L)
+          A(pair_index(i, J), pair_index(k, L)) =
+              0.5 * E * ((i == k && J == L) + (i == L && J == k));
+  return A;
+}
+
 // Small strain, nu = 0, with linear softening of the yy component after eps_p (slope H < 0,
 // down to zero stress at eps_f = eps_p - sigma_p / H, then residual_modulus x (eps - eps_f)) and
-// secant unloading: a scalar damage
-// driven by kappa, the largest eps_yy reached (the state). The other components stay elastic,
-// so a column of elements in tension is exactly a bar in series.
+// secant unloading: a scalar damage driven by kappa, the largest eps_yy reached (the state). The
+// other components stay elastic, so a column of elements in tension is exactly a bar in series.
 class SofteningBarLaw final : public PointwiseLaw {
  public:
   explicit SofteningBarLaw(double H) : H_(H) {}
@@ -49,14 +60,7 @@ class SofteningBarLaw final : public PointwiseLaw {
     P = E * eps;  // xx and the shear (G = E / 2 with nu = 0)
     P(1, 1) = secant * e;
     if (!A) return;
-    A->setZero();
-    // dP_iJ / dF_kL of P = E sym(F - I): E/2 (d_ik d_JL + d_iL d_Jk).
-    for (int i = 0; i < 2; ++i)
-      for (int J = 0; J < 2; ++J)
-        for (int k = 0; k < 2; ++k)
-          for (int L = 0; L < 2; ++L)
-            (*A)(pair_index(i, J), pair_index(k, L)) =
-                0.5 * E * ((i == k && J == L) + (i == L && J == k));
+    *A = elasticity();
     const int yy = pair_index(1, 1);
     (*A)(yy, yy) = loading ? (e >= eps_f ? residual_modulus : H_) : secant;
   }
@@ -73,13 +77,7 @@ class ElasticBarLaw final : public PointwiseLaw {
                 std::span<double>) const override {
     P = E * (0.5 * (F + F.transpose()) - Mat2::Identity());
     if (!A) return;
-    A->setZero();
-    for (int i = 0; i < 2; ++i)
-      for (int J = 0; J < 2; ++J)
-        for (int k = 0; k < 2; ++k)
-          for (int L = 0; L < 2; ++L)
-            (*A)(pair_index(i, J), pair_index(k, L)) =
-                0.5 * E * ((i == k && J == L) + (i == L && J == k));
+    *A = elasticity();
   }
 };
 
