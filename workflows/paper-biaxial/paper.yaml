@@ -10,7 +10,9 @@ loading: {axial_strain: 0.1, increments: 100}
 law:
   inertial_number: 1.0e-3
   tangent: condensed     # 4.5x fewer Newton iterations than elastic on this case (docs/couple.md)
-  relaxation: {unbalanced_tolerance: 0, kinetic_tolerance: 0, max_steps: 200, per_deform_step: 0.3}
+  # max_steps 400 from increment 121 on (the divergence at 1.876 % with 200: the REVs of the band
+  # did not settle within it, out-paper/diagnosis.txt).
+  relaxation: {unbalanced_tolerance: 0, kinetic_tolerance: 0, max_steps: 400, per_deform_step: 0.3}
 # Newton: the tolerance must sit above the REVs' relaxation noise in P(F) (docs/couple.md, the
 # rule tying the two). Before the peak 2e-2 is above it; after the peak the 400-grain REVs in
 # the band leave |R|/ref at 2e-2 .. 4e-2 whatever the step (measured: femdem run with
