@@ -76,6 +76,20 @@ std::vector<std::string> divergence_advice(const DivergenceDiagnosis& d) {
         "law.relaxation.max_steps) or lower the inertial number (law.inertial_number: a slower "
         "drive leaves less to relax); an unsettled REV gives a noisy stress Newton cannot "
         "converge on.");
+  // The first correction of the last attempt made |R| grow and nothing cut it back: the line
+  // search (off in femdem scenes by default) halves such corrections. (Measured on the paper
+  // case at 1.876 %: diverged at steps of 1e-6 of the nominal one without it, went on with it.)
+  if (!d.line_search && d.last_history.size() >= 2 &&
+      d.last_history[1].residual_norm > d.last_history[0].residual_norm) {
+    std::ostringstream line;
+    line << "The first Newton correction increased |R| (|R|/ref from "
+         << d.last_history[0].residual_norm / std::max(d.last_history[0].reference_force, 1e-300)
+         << " to "
+         << d.last_history[1].residual_norm / std::max(d.last_history[1].reference_force, 1e-300)
+         << ") and the line search is off: turn it on (fem-run: solver.line_search, femdem: "
+            "newton.line_search: true), which halves such corrections.";
+    advice.push_back(line.str());
+  }
   if (any_note_contains(d, "det F"))
     advice.push_back(
         "Elements invert (det F <= 0): smaller load increments, a finer mesh where it happens.");

@@ -1008,6 +1008,7 @@ struct StaticSolver::Impl {
     d.min_dt = min_dt;
     d.residual_tolerance = options.residual_tolerance;
     d.cut_factor = options.cut_factor;
+    d.line_search = options.line_search;
     d.next_dt = next_dt;
     d.attempts = failed_attempts;
     d.last_history = attempt_history;

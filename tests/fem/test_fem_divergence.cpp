@@ -290,3 +290,39 @@ TEST_CASE("the cycling policy stops an attempt that wanders at the noise floor",
   CHECK(iterations_on * 3 < iterations_off);
   CHECK_THAT(format_diagnosis(on), Catch::Contains("Newton cycled"));
 }
+
+TEST_CASE("the advice names the line search when the first correction made |R| grow without it",
+          "[fem][divergence]") {
+  // divergence_advice is a function of the diagnosis alone: a last attempt whose |R| grew from
+  // its first correction on.
+  DivergenceDiagnosis d;
+  d.stage = "s";
+  d.residual_tolerance = 1e-2;
+  FailedAttempt a;
+  a.dt = 1e-6;
+  a.reason = AttemptFailure::cycling;
+  a.iterations = 4;
+  a.residual_ratio = 0.85;
+  d.attempts = {a};
+  for (double r : {0.06, 0.23, 0.38, 0.95, 0.85}) {
+    IterationReport ir;
+    ir.iteration = static_cast<int>(d.last_history.size());
+    ir.residual_norm = r;
+    ir.reference_force = 1.0;
+    d.last_history.push_back(ir);
+  }
+  auto mentions_line_search = [](const std::vector<std::string>& advice) {
+    for (const auto& line : advice)
+      if (line.find("line search is off") != std::string::npos) return true;
+    return false;
+  };
+  d.line_search = false;
+  const auto advice = divergence_advice(d);
+  CHECK(mentions_line_search(advice));
+  CHECK(advice.front().find("from 0.06 to 0.23") != std::string::npos);
+  d.line_search = true;  // on already: nothing to say about it
+  CHECK_FALSE(mentions_line_search(divergence_advice(d)));
+  d.line_search = false;  // |R| fell at the first correction: not this symptom
+  d.last_history[1].residual_norm = 0.03;
+  CHECK_FALSE(mentions_line_search(divergence_advice(d)));
+}

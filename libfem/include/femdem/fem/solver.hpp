@@ -183,6 +183,7 @@ struct DivergenceDiagnosis {
   /// The increment was path-controlled: nominal_dt, min_dt, next_dt and the attempts' dt are
   /// control increments (Stage::path_following), not steps of tau.
   bool path_controlled = false;
+  bool line_search = true;  ///< NewtonOptions::line_search of the run
 };
 
 /// Thrown by run_stage when the step falls below min_step_fraction of the nominal one; the
