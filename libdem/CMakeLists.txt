@@ -9,3 +9,8 @@ target_link_libraries(femdem_dem PUBLIC Eigen3::Eigen PRIVATE femdem_hdf5 yaml-c
 set_target_properties(femdem_dem PROPERTIES POSITION_INDEPENDENT_CODE ON)
 # sqrt without errno handling lets GCC emit a bare sqrtsd in the contact loop; results unchanged.
 target_compile_options(femdem_dem PRIVATE -fno-math-errno)
+# The two contact loops and the clones of the grain loops must round alike (contact_loop.hpp,
+# grain_motion.cpp): no fused multiply-add in any, also under FEMDEM_NATIVE.
+set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/src/contact_loop_avx512.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/src/contact_loop_scalar.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/src/grain_motion.cpp PROPERTIES COMPILE_OPTIONS -ffp-contract=off)

@@ -17,6 +17,7 @@
 
 #include "cli.hpp"
 #include "femdem/dem/cell_control.hpp"
+#include "femdem/dem/contact_kernel.hpp"
 #include "femdem/dem/error.hpp"
 #include "femdem/dem/rev.hpp"
 #include "femdem/dem/rev_io.hpp"
@@ -61,6 +62,8 @@ int main(int argc, char** argv) {
   args.option("--chunks", "k", "contacts are counted between k chunks of a timed run", "10");
   args.option("--energy-ledger", "on|off",
               "per-contact energy bookkeeping (off in the Gauss-point REVs of the coupling)", "on");
+  args.option("--kernel", "automatic|scalar|avx512",
+              "contact loop (same results; automatic = avx512 where the CPU has it)", "automatic");
   args.parse(argc, argv);
   const long long steps = args.integer("--steps");
   const long long warmup = args.integer("--warmup");
@@ -76,6 +79,12 @@ int main(int argc, char** argv) {
     const std::string ledger = args.get("--energy-ledger");
     if (ledger != "on" && ledger != "off") args.usage_error("--energy-ledger expects on or off");
     initial.track_energy = ledger == "on";
+    try {
+      set_contact_kernel(contact_kernel_from_string(args.get("--kernel"), "--kernel"));
+    } catch (const DemError& e) {
+      args.usage_error(e.what());
+    }
+    std::printf("kernel=%s\n", to_string(active_contact_kernel()).c_str());
     Rev rev(initial);
     const CellControl control = CellControl::biaxial(rate, 1.0);
     const auto warm_start = std::chrono::steady_clock::now();

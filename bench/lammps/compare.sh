@@ -4,11 +4,14 @@
 #
 #   bash bench/lammps/compare.sh
 #
-# Environment (all optional): BUILD_DIR (default build-bench), LMP (default lmp), STEPS (10000),
+# Environment (all optional): BUILD_DIR (default build-bench), LMP (default lmp), STEPS (20000),
 # WARMUP (2000), REPEATS (3), RATE (1e-3), SEED (1), N_GRAINS (400), SKIN (the REV's, 0.2),
 # PIN_CPU (a CPU number: run both codes under taskset -c PIN_CPU), OUT_DIR (bench/lammps/out),
-# SKIP_BUILD (non-empty: use the binaries already in BUILD_DIR/bin), LEDGER (on/off: the
-# per-contact energy ledger of dem-bench; off is the Gauss-point configuration of the coupling).
+# SKIP_BUILD (non-empty: use the binaries already in BUILD_DIR/bin), LEDGER (off/on, default
+# off: the per-contact energy ledger of dem-bench; off is like for like with LAMMPS, which keeps
+# no per-contact energy account, and it is the Gauss-point configuration of the coupling),
+# KERNELS (dem-bench's contact loops to time, default "automatic scalar": the default one and
+# the scalar baseline, each repeat, the same results either way).
 # Writes OUT_DIR/compare.csv (code,us_per_step,steps,contacts,pairs,list_builds,ratio_to_lammps,
 # cpu_us_per_step,cpu_ratio_to_lammps; best wall time of the repeats, and best CPU time, which
 # other tenants of a shared machine disturb less) and OUT_DIR/compare_runs.csv (every repeat).
@@ -19,7 +22,7 @@ here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
 root="$(cd "$here/../.." && pwd)"
 build="${BUILD_DIR:-$root/build-bench}"
 lmp="${LMP:-lmp}"
-steps="${STEPS:-10000}"
+steps="${STEPS:-20000}"
 warmup="${WARMUP:-2000}"
 repeats="${REPEATS:-3}"
 rate="${RATE:-1e-3}"
@@ -93,15 +96,22 @@ wall_us = 1e6 * float(loop.group(1)) / int(loop.group(2))
 print(f"lammps,{sys.argv[2]},{wall_us:.4f},{wall_us * float(cpu) / 100:.4f},{loop.group(2)},"
       f"{float(contacts):.1f},{pairs},{builds}")
 PY
-  # (d) femdem on the same REV, same dt, same number of steps.
-  bench_out="$out/dem-bench_$r.txt"
-  "${pin[@]}" "$bin/dem-bench" --rev "$rev" --steps "$steps" --warmup "$warmup" --repeats 1 \
-    --rate "$rate" --energy-ledger "${LEDGER:-on}" > "$bench_out" || die "dem-bench failed"
-  echo "femdem,$r,$(value us_per_step "$bench_out"),$(value cpu_us_per_step "$bench_out"),$steps,$(value contacts "$bench_out"),$(value pairs "$bench_out"),$(value list_builds "$bench_out")" >> "$runs"
-  tail -2 "$runs" | sed 's/^/  /'
+  # (d) femdem on the same REV, same dt, same number of steps, with each contact loop.
+  for kernel in ${KERNELS:-automatic scalar}; do
+    bench_out="$out/dem-bench_${kernel}_$r.txt"
+    "${pin[@]}" "$bin/dem-bench" --rev "$rev" --steps "$steps" --warmup "$warmup" --repeats 1 \
+      --rate "$rate" --energy-ledger "${LEDGER:-off}" --kernel "$kernel" > "$bench_out" \
+      || die "dem-bench --kernel $kernel failed"
+    code="femdem"
+    [[ "$kernel" == automatic ]] || code="femdem-$kernel"
+    echo "$code,$r,$(value us_per_step "$bench_out"),$(value cpu_us_per_step "$bench_out"),$steps,$(value contacts "$bench_out"),$(value pairs "$bench_out"),$(value list_builds "$bench_out")" >> "$runs"
+    echo "  $code ($(value kernel "$bench_out")): $(tail -1 "$runs")"
+  done
+  echo "  $(grep '^lammps,' "$runs" | tail -1)"
 done
 
-$py - "$runs" "$out/compare.csv" "$(value state_bytes "$out/dem-bench_1.txt")" <<'PY'
+first_bench="$(ls "$out"/dem-bench_*_1.txt | head -1)"
+$py - "$runs" "$out/compare.csv" "$(value state_bytes "$first_bench")" <<'PY'
 import csv, sys
 rows = list(csv.DictReader(open(sys.argv[1])))
 best, best_cpu = {}, {}
@@ -114,17 +124,20 @@ lammps = float(best["lammps"]["us_per_step"])
 with open(sys.argv[2], "w") as f:
     f.write("code,us_per_step,steps,contacts,pairs,list_builds,ratio_to_lammps,cpu_us_per_step,"
             "cpu_ratio_to_lammps\n")
-    for code in ("femdem", "lammps"):
+    codes = [c for c in best if c != "lammps"] + ["lammps"]
+    for code in codes:
         b = best[code]
         f.write(f"{code},{b['us_per_step']},{b['steps']},{b['contacts']},{b['pairs']},"
                 f"{b['list_builds']},{float(b['us_per_step']) / lammps:.4f},"
                 f"{best_cpu[code]:.4f},{best_cpu[code] / best_cpu['lammps']:.4f}\n")
-femdem = float(best["femdem"]["us_per_step"])
-print(f"best of {len(rows) // 2} (wall): femdem {femdem:.2f} us/step, LAMMPS {lammps:.2f} us/step")
-print(f"ratio femdem/LAMMPS = {femdem / lammps:.3f} (target <= 0.333)")
-print(f"best of {len(rows) // 2} (CPU time, robust to other tenants): femdem "
-      f"{best_cpu['femdem']:.2f} us/step, LAMMPS {best_cpu['lammps']:.2f} us/step, ratio "
-      f"{best_cpu['femdem'] / best_cpu['lammps']:.3f}")
+repeats = len(rows) // len(best)
+for code in [c for c in best if c != "lammps"]:
+    wall = float(best[code]["us_per_step"])
+    print(f"best of {repeats} (wall): {code} {wall:.2f} us/step, LAMMPS {lammps:.2f} us/step, "
+          f"ratio {code}/LAMMPS = {wall / lammps:.3f} (target <= 0.333)")
+    print(f"best of {repeats} (CPU time, robust to other tenants): {code} "
+          f"{best_cpu[code]:.2f} us/step, LAMMPS {best_cpu['lammps']:.2f} us/step, ratio "
+          f"{best_cpu[code] / best_cpu['lammps']:.3f}")
 print(f"femdem state_bytes = {sys.argv[3]} (target < 65536)")
 print(f"wrote {sys.argv[2]}")
 PY

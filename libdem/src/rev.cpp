@@ -6,13 +6,15 @@
 
 #include "femdem/dem/error.hpp"
 #include "contact_law.hpp"
+#include "contact_loop.hpp"
+#include "grain_motion.hpp"
+#include "femdem/dem/contact_kernel.hpp"
 #include "neighbour_list.hpp"
 
 namespace femdem::dem {
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 // Largest gain of the stress servo's instantaneous loop through the viscous contact forces
 // (see Rev::servo_velocity_gradient); below 1 it is stable, one half leaves a margin.
 constexpr double kMaxViscousLoopGain = 0.5;
@@ -36,39 +38,6 @@ void check_finite(const RevState& state, const Eigen::Matrix2d& stress) {
            "imposed rate is extreme; lower dt_fraction or the inertial number";
     throw DemError(msg.str());
   }
-}
-
-// The per-grain loops of a step, as free functions over raw arrays so that the compiler sees
-// they do not alias and vectorizes them.
-void kick(std::size_t n, double dt, const double* __restrict fx, const double* __restrict fy,
-          const double* __restrict tq, const double* __restrict inv_mass,
-          const double* __restrict inv_inertia, double* __restrict vx, double* __restrict vy,
-          double* __restrict omega) {
-  for (std::size_t i = 0; i < n; ++i) {
-    vx[i] += dt * fx[i] * inv_mass[i];
-    vy[i] += dt * fy[i] * inv_mass[i];
-    omega[i] += dt * tq[i] * inv_inertia[i];
-  }
-}
-
-// Moves the grains by dt h_mid^-1 v (m = dt h_mid^-1) and returns the largest squared speed.
-double drift(std::size_t n, const Eigen::Matrix2d& m, const double* __restrict vx,
-             const double* __restrict vy, double* __restrict sx, double* __restrict sy) {
-  const double m00 = m(0, 0), m01 = m(0, 1), m10 = m(1, 0), m11 = m(1, 1);
-  for (std::size_t i = 0; i < n; ++i) {
-    sx[i] = detail::wrap_unit(sx[i] + m00 * vx[i] + m01 * vy[i]);
-    sy[i] = detail::wrap_unit(sy[i] + m10 * vx[i] + m11 * vy[i]);
-  }
-  // Four partial maxima: the reduction then pipelines (max is exact, so the order is free).
-  double partial[4] = {0.0, 0.0, 0.0, 0.0};
-  std::size_t i = 0;
-  for (; i + 4 <= n; i += 4)
-    for (int lane = 0; lane < 4; ++lane) {
-      const double v2 = vx[i + lane] * vx[i + lane] + vy[i + lane] * vy[i + lane];
-      partial[lane] = v2 > partial[lane] ? v2 : partial[lane];
-    }
-  for (; i < n; ++i) partial[0] = std::max(partial[0], vx[i] * vx[i] + vy[i] * vy[i]);
-  return std::max(std::max(partial[0], partial[1]), std::max(partial[2], partial[3]));
 }
 
 }  // namespace
@@ -171,99 +140,49 @@ void Rev::contact_loop() {
   force_x_.setZero();
   force_y_.setZero();
   torque_.setZero();
-  double* __restrict fx = force_x_.data();
-  double* __restrict fy = force_y_.data();
-  double* __restrict tq = torque_.data();
-  const double* __restrict r = state_.radius.data();
-  const double* __restrict sx = state_.sx.data();
-  const double* __restrict sy = state_.sy.data();
-  const double* __restrict vx = state_.vx.data();
-  const double* __restrict vy = state_.vy.data();
-  const double* __restrict om = state_.omega.data();
-  const std::uint32_t* __restrict first = state_.pair_first.data();
-  const std::uint32_t* __restrict second = state_.pair_second.data();
-  const double* __restrict damping = pair_damping_.data();
-  double* __restrict tangential = state_.tangential_force.data();
-  std::uint8_t* __restrict flags = state_.pair_flags.data();
-  const std::size_t pairs = state_.pair_first.size();
-
-  const double h00 = state_.h(0, 0), h01 = state_.h(0, 1), h10 = state_.h(1, 0),
-               h11 = state_.h(1, 1);
-  const Eigen::Matrix2d& L = state_.velocity_gradient;
-  const double l00 = L(0, 0), l01 = L(0, 1), l10 = L(1, 0), l11 = L(1, 1);
-  const double dt = state_.time_step;
-  const detail::ContactConstants constants(state_.material, dt);
-
-  double s00 = 0, s01 = 0, s10 = 0, s11 = 0;
-  double branch_sum = 0, damping_branch_sum = 0, friction_loss = 0, damping_loss = 0, breakage = 0;
-  std::uint64_t broken_sliding = 0, broken_opening = 0;
-
-  std::size_t touching = 0;
-  double overlap_excess = -1.0;  // max over contacts of overlap - kMaxOverlapFraction * rsum
-  for (std::size_t k = 0; k < pairs; ++k) {
-    const std::uint32_t i = first[k], j = second[k];
-    const double dsx = detail::minimum_image(sx[j] - sx[i]);
-    const double dsy = detail::minimum_image(sy[j] - sy[i]);
-    const double lx = h00 * dsx + h01 * dsy;
-    const double ly = h10 * dsx + h11 * dsy;
-    const double d2 = lx * lx + ly * ly;
-    const double rsum = r[i] + r[j];
-    if (d2 >= rsum * rsum) {
-      // Open: the history is forgotten and a cement bond, if any, is lost for good.
-      if (flags[k]) {
-        broken_opening += (flags[k] & kCemented) ? 1 : 0;
-        flags[k] = 0;
-        tangential[k] = 0.0;
-      }
-      continue;
-    }
-    const double dist = std::sqrt(d2);
-    overlap_excess = std::max(overlap_excess, (rsum - dist) - kMaxOverlapFraction * rsum);
-    const double inv_dist = 1.0 / dist;
-    const double nx = lx * inv_dist, ny = ly * inv_dist;
-    // Velocity of the contact point of j relative to that of i (affine part L l included).
-    const double rvx = vx[j] - vx[i] + l00 * lx + l01 * ly;
-    const double rvy = vy[j] - vy[i] + l10 * lx + l11 * ly;
-    const double normal_velocity = rvx * nx + rvy * ny;
-    const double tangential_velocity = -rvx * ny + rvy * nx - (om[i] * r[i] + om[j] * r[j]);
-    const detail::ContactStep c =
-        detail::contact_step(constants, rsum - dist, normal_velocity, tangential_velocity,
-                             damping[k], tangential[k], flags[k]);
-    broken_sliding += (flags[k] & kCemented) && !(c.flags & kCemented) ? 1 : 0;
-    tangential[k] = c.tangential_force;
-    flags[k] = c.flags;
-    const double fxk = c.normal_force * nx - c.tangential_force * ny;
-    const double fyk = c.normal_force * ny + c.tangential_force * nx;
-    fx[j] += fxk;
-    fy[j] += fyk;
-    fx[i] -= fxk;
-    fy[i] -= fyk;
-    tq[i] -= r[i] * c.tangential_force;
-    tq[j] -= r[j] * c.tangential_force;
-    s00 += fxk * lx;
-    s01 += fxk * ly;
-    s10 += fyk * lx;
-    s11 += fyk * ly;
-    branch_sum += d2;
-    damping_branch_sum += damping[k] * d2;
-    if constexpr (kTrackEnergy) {
-      friction_loss += c.friction_loss;
-      breakage += c.breakage_energy;
-      damping_loss += damping[k] * normal_velocity * normal_velocity * dt;
-    }
-    ++touching;
-  }
+  const detail::ContactLoopInput input{state_.sx.data(),
+                                       state_.sy.data(),
+                                       state_.vx.data(),
+                                       state_.vy.data(),
+                                       state_.omega.data(),
+                                       state_.radius.data(),
+                                       pair_damping_.data(),
+                                       state_.pair_first.data(),
+                                       state_.pair_second.data(),
+                                       state_.tangential_force.data(),
+                                       state_.pair_flags.data(),
+                                       state_.radius.size(),
+                                       state_.pair_first.size(),
+                                       state_.h(0, 0),
+                                       state_.h(0, 1),
+                                       state_.h(1, 0),
+                                       state_.h(1, 1),
+                                       state_.velocity_gradient(0, 0),
+                                       state_.velocity_gradient(0, 1),
+                                       state_.velocity_gradient(1, 0),
+                                       state_.velocity_gradient(1, 1),
+                                       state_.time_step,
+                                       detail::ContactConstants(state_.material, state_.time_step),
+                                       kMaxOverlapFraction};
+  detail::ContactLoopSums sums;
+  if (active_contact_kernel() == ContactKernel::avx512)
+    detail::contact_loop_avx512<kTrackEnergy>(input, force_x_.data(), force_y_.data(),
+                                              torque_.data(), sums);
+  else
+    detail::contact_loop_scalar<kTrackEnergy>(input, force_x_.data(), force_y_.data(),
+                                              torque_.data(), sums);
   const double inv_area = 1.0 / std::abs(state_.h.determinant());
-  contact_stress_ << -s00 * inv_area, -s01 * inv_area, -s10 * inv_area, -s11 * inv_area;
-  branch_stiffness_sum_ = constants.normal_stiffness * branch_sum;
-  branch_damping_sum_ = damping_branch_sum;
-  touching_ = touching;
-  state_.energy.friction_dissipated += friction_loss;
-  state_.energy.damping_dissipated += damping_loss;
-  state_.energy.breakage_released += breakage;
-  state_.broken_by_sliding += broken_sliding;
-  state_.broken_by_opening += broken_opening;
-  overlap_excess_ = overlap_excess;
+  contact_stress_ << -sums.s00 * inv_area, -sums.s01 * inv_area, -sums.s10 * inv_area,
+      -sums.s11 * inv_area;
+  branch_stiffness_sum_ = state_.material.normal_stiffness * sums.branch_sum;
+  branch_damping_sum_ = sums.damping_branch_sum;
+  touching_ = sums.touching;
+  state_.energy.friction_dissipated += sums.friction_loss;
+  state_.energy.damping_dissipated += sums.damping_loss;
+  state_.energy.breakage_released += sums.breakage;
+  state_.broken_by_sliding += sums.broken_sliding;
+  state_.broken_by_opening += sums.broken_opening;
+  overlap_excess_ = sums.overlap_excess;
 }
 
 void Rev::refuse_deep_overlap() const {
@@ -353,16 +272,18 @@ void Rev::update_cell_and_grains(const Eigen::Matrix2d& next_velocity_gradient,
   state_.energy.work_on_cell += area * (contact_stress_.cwiseProduct(mean_l)).sum() * dt;
 
   // Kick, with the per-grain inverse mass and inertia of the workspace.
-  kick(n, dt, force_x_.data(), force_y_.data(), torque_.data(), inverse_mass_.data(),
-       inverse_inertia_.data(), state_.vx.data(), state_.vy.data(), state_.omega.data());
+  detail::kick(n, dt, force_x_.data(), force_y_.data(), torque_.data(), inverse_mass_.data(),
+               inverse_inertia_.data(), state_.vx.data(), state_.vy.data(), state_.omega.data());
   // Drift: cell, then grains in reduced coordinates with the mid-step cell.
   const Eigen::Matrix2d h_next =
       next_h ? *next_h : Eigen::Matrix2d(cayley_step(next_velocity_gradient, dt) * state_.h);
   const Eigen::Matrix2d mid_inverse = (0.5 * (state_.h + h_next)).inverse();
   state_.h = h_next;
   state_.velocity_gradient = next_velocity_gradient;
-  const double max_speed2 = drift(n, (mid_inverse * dt).eval(), state_.vx.data(), state_.vy.data(),
-                                  state_.sx.data(), state_.sy.data());
+  const Eigen::Matrix2d drift_map = mid_inverse * dt;
+  const double max_speed2 =
+      detail::drift(n, drift_map(0, 0), drift_map(0, 1), drift_map(1, 0), drift_map(1, 1),
+                    state_.vx.data(), state_.vy.data(), state_.sx.data(), state_.sy.data());
   // Bound on how far any grain moved since the list was built (1 % margin for the change of
   // cell between h_mid and h in the exact test).
   motion_bound_ += 1.01 * std::sqrt(max_speed2) * dt;

@@ -6,10 +6,13 @@ set(dem_unit_tests
   test_objectivity.cpp
   test_state_io.cpp
   test_rev_config.cpp
+  test_contact_kernels.cpp
 )
 add_executable(dem-unit-tests ${dem_unit_tests})
 target_include_directories(dem-unit-tests PRIVATE ${PROJECT_SOURCE_DIR}/libdem/src)
 target_link_libraries(dem-unit-tests PRIVATE femdem::dem femdem_catch_main)
+# Its reference loops must round as the library's (no FMA even in a FEMDEM_NATIVE build).
+set_source_files_properties(test_contact_kernels.cpp PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
 catch_discover_tests(dem-unit-tests TEST_PREFIX "dem/" PROPERTIES LABELS "unit")
 
 add_executable(dem-physics-tests test_rev_biaxial.cpp)

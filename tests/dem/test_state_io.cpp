@@ -8,29 +8,12 @@
 #include "femdem/dem/preparation.hpp"
 #include "femdem/dem/rev.hpp"
 #include "femdem/dem/rev_io.hpp"
+#include "test_helpers.hpp"
 
 using namespace femdem::dem;
+using femdem::dem::testing::require_identical;
 
 namespace {
-
-void require_identical(const RevState& a, const RevState& b) {
-  REQUIRE(a.radius == b.radius);
-  REQUIRE(a.sx == b.sx);
-  REQUIRE(a.sy == b.sy);
-  REQUIRE(a.vx == b.vx);
-  REQUIRE(a.vy == b.vy);
-  REQUIRE(a.omega == b.omega);
-  REQUIRE(a.h == b.h);
-  REQUIRE(a.h_reference == b.h_reference);
-  REQUIRE(a.remap == b.remap);
-  REQUIRE(a.pair_first == b.pair_first);
-  REQUIRE(a.pair_second == b.pair_second);
-  REQUIRE(a.tangential_force == b.tangential_force);
-  REQUIRE(a.pair_flags == b.pair_flags);
-  REQUIRE(a.steps == b.steps);
-  REQUIRE(a.energy.work_on_cell == b.energy.work_on_cell);
-  REQUIRE(a.controller.integral == b.controller.integral);
-}
 
 RevState loaded_rev() {
   RevConfig config;

@@ -145,6 +145,15 @@ PathPoint observe(const StaticSolver& solver, const IncrementReport& r) {
   return p;
 }
 
+// The bar pulled to u = 0.1 in 40 nominal increments, under indirect displacement control by
+// the weak cell's elongation (upper minus lower edge).
+Stage elongation_controlled_bar() {
+  Stage stage = pulled_bar(0.1, 40);
+  stage.path_following.control = PathControl::displacement;
+  stage.path_following.terms = {{"weak_top", 1, 1.0}, {"weak_bottom", 1, -1.0}};
+  return stage;
+}
+
 }  // namespace
 
 TEST_CASE("indirect displacement control follows a bar through its snap-back",
@@ -154,9 +163,7 @@ TEST_CASE("indirect displacement control follows a bar through its snap-back",
   // follow it, the weak cell's elongation grows all along.
   const double H = -50.0;
   const Mesh mesh = bar_mesh();
-  Stage stage = pulled_bar(0.1, 40);
-  stage.path_following.control = PathControl::displacement;
-  stage.path_following.terms = {{"weak_top", 1, 1.0}, {"weak_bottom", 1, -1.0}};
+  const Stage stage = elongation_controlled_bar();
   auto solver = bar_solver(mesh, H);
   std::vector<PathPoint> path;
   solver->run_stage(stage, [&](const IncrementReport& r) { path.push_back(observe(*solver, r)); });
@@ -260,9 +267,7 @@ TEST_CASE("arc length follows a force-controlled bar through its limit point",
 TEST_CASE("a path-controlled stage restarts bit for bit", "[fem][path_following][restart]") {
   const double H = -50.0;
   const Mesh mesh = bar_mesh();
-  Stage stage = pulled_bar(0.1, 40);
-  stage.path_following.control = PathControl::displacement;
-  stage.path_following.terms = {{"weak_top", 1, 1.0}, {"weak_bottom", 1, -1.0}};
+  const Stage stage = elongation_controlled_bar();
   auto reference = bar_solver(mesh, H);
   std::vector<SolverState> states;
   std::vector<double> times;
