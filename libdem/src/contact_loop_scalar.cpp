@@ -82,19 +82,19 @@ void contact_loop_scalar(const ContactLoopInput& in, double* __restrict fx, doub
     }
     ++touching;
   }
-  sums.s00 = s00;
-  sums.s01 = s01;
-  sums.s10 = s10;
-  sums.s11 = s11;
-  sums.branch_sum = branch_sum;
-  sums.damping_branch_sum = damping_branch_sum;
-  sums.friction_loss = friction_loss;
-  sums.damping_loss = damping_loss;
-  sums.breakage = breakage;
-  sums.broken_sliding = broken_sliding;
-  sums.broken_opening = broken_opening;
-  sums.touching = touching;
-  sums.overlap_excess = overlap_excess;
+  sums = ContactLoopSums{s00,
+                         s01,
+                         s10,
+                         s11,
+                         branch_sum,
+                         damping_branch_sum,
+                         friction_loss,
+                         damping_loss,
+                         breakage,
+                         broken_sliding,
+                         broken_opening,
+                         touching,
+                         overlap_excess};
 }
 
 template void contact_loop_scalar<true>(const ContactLoopInput&, double*, double*, double*,
