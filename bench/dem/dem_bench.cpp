@@ -63,7 +63,9 @@ int main(int argc, char** argv) {
   args.option("--energy-ledger", "on|off",
               "per-contact energy bookkeeping (off in the Gauss-point REVs of the coupling)", "on");
   args.option("--kernel", "automatic|scalar|avx512",
-              "contact loop (same results; automatic = avx512 where the CPU has it)", "automatic");
+              "contact loop (same results; default: $FEMDEM_DEM_KERNEL, else automatic = avx512 "
+              "where the CPU has it)",
+              "");
   args.parse(argc, argv);
   const long long steps = args.integer("--steps");
   const long long warmup = args.integer("--warmup");
@@ -80,7 +82,8 @@ int main(int argc, char** argv) {
     if (ledger != "on" && ledger != "off") args.usage_error("--energy-ledger expects on or off");
     initial.track_energy = ledger == "on";
     try {
-      set_contact_kernel(contact_kernel_from_string(args.get("--kernel"), "--kernel"));
+      if (!args.get("--kernel").empty())
+        set_contact_kernel(contact_kernel_from_string(args.get("--kernel"), "--kernel"));
     } catch (const DemError& e) {
       args.usage_error(e.what());
     }

@@ -153,10 +153,7 @@ FEMDEM_AVX512 void contact_loop_avx512_impl(const ContactLoopInput& in, double* 
   const __m512i touching_bit = _mm512_set1_epi64(kTouching);
   const __m512i sliding_bit = _mm512_set1_epi64(kSliding);
 
-  double s00 = 0, s01 = 0, s10 = 0, s11 = 0;
-  double branch_sum = 0, damping_branch_sum = 0, friction_loss = 0, damping_loss = 0, breakage = 0;
-  std::uint64_t broken_sliding = 0, broken_opening = 0;
-  std::size_t touching = 0;
+  ContactLoopSums acc;  // a local copy: the compiler keeps its members in registers
   __m512d overlap_excess = _mm512_set1_pd(-1.0);
 
   // The grains' records, rebuilt every call (a few hundred cache lines, per thread).
@@ -222,7 +219,8 @@ FEMDEM_AVX512 void contact_loop_avx512_impl(const ContactLoopInput& in, double* 
       const __mmask8 has_history = _mm512_test_epi64_mask(flags_before, flags_before);
       const __mmask8 cemented_before = _mm512_test_epi64_mask(flags_before, cemented_bit);
       const __mmask8 forget = open & has_history;
-      broken_opening += static_cast<std::uint64_t>(__builtin_popcount(forget & cemented_before));
+      acc.broken_opening +=
+          static_cast<std::uint64_t>(__builtin_popcount(forget & cemented_before));
 
       const __m512d dist = _mm512_sqrt_pd(d2);
       const __m512d overlap = _mm512_sub_pd(rsum, dist);
@@ -252,7 +250,7 @@ FEMDEM_AVX512 void contact_loop_avx512_impl(const ContactLoopInput& in, double* 
       const __m512d tangential_force = _mm512_mask_blend_pd(slide, trial, clipped);
       const __mmask8 bond_breaks = slide & cemented_before;
       const __mmask8 cemented_after = cemented_before & static_cast<__mmask8>(~slide);
-      broken_sliding += static_cast<std::uint64_t>(__builtin_popcount(bond_breaks & touch));
+      acc.broken_sliding += static_cast<std::uint64_t>(__builtin_popcount(bond_breaks & touch));
       __m512i flags_after =
           _mm512_or_si512(_mm512_and_si512(flags_before, cemented_bit), touching_bit);
       flags_after = _mm512_mask_or_epi64(flags_after, slide, flags_after, sliding_bit);
@@ -323,33 +321,22 @@ FEMDEM_AVX512 void contact_loop_avx512_impl(const ContactLoopInput& in, double* 
       fy[i] -= force_y[c];
       tq[i] -= torque_i[c];
       tq[j] -= torque_j[c];
-      s00 += p00[c];
-      s01 += p01[c];
-      s10 += p10[c];
-      s11 += p11[c];
-      branch_sum += branch2[c];
-      damping_branch_sum += damping_branch2[c];
+      acc.s00 += p00[c];
+      acc.s01 += p01[c];
+      acc.s10 += p10[c];
+      acc.s11 += p11[c];
+      acc.branch_sum += branch2[c];
+      acc.damping_branch_sum += damping_branch2[c];
       if constexpr (kTrackEnergy) {
-        friction_loss += slip_loss[c];
-        breakage += bond_energy[c];
-        damping_loss += dashpot_loss[c];
+        acc.friction_loss += slip_loss[c];
+        acc.breakage += bond_energy[c];
+        acc.damping_loss += dashpot_loss[c];
       }
     }
-    touching += filled;
+    acc.touching += filled;
   }
-  sums = ContactLoopSums{s00,
-                         s01,
-                         s10,
-                         s11,
-                         branch_sum,
-                         damping_branch_sum,
-                         friction_loss,
-                         damping_loss,
-                         breakage,
-                         broken_sliding,
-                         broken_opening,
-                         touching,
-                         _mm512_reduce_max_pd(overlap_excess)};
+  acc.overlap_excess = _mm512_reduce_max_pd(overlap_excess);
+  sums = acc;
 }
 
 }  // namespace

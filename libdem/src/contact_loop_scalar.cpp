@@ -25,11 +25,7 @@ void contact_loop_scalar(const ContactLoopInput& in, double* __restrict fx, doub
   const double dt = in.dt;
   const ContactConstants& constants = in.constants;
 
-  double s00 = 0, s01 = 0, s10 = 0, s11 = 0;
-  double branch_sum = 0, damping_branch_sum = 0, friction_loss = 0, damping_loss = 0, breakage = 0;
-  std::uint64_t broken_sliding = 0, broken_opening = 0;
-  std::size_t touching = 0;
-  double overlap_excess = -1.0;
+  ContactLoopSums acc;  // a local copy: the compiler keeps its members in registers
   for (std::size_t k = 0; k < in.pairs; ++k) {
     const std::uint32_t i = first[k], j = second[k];
     const double dsx = minimum_image(sx[j] - sx[i]);
@@ -41,14 +37,15 @@ void contact_loop_scalar(const ContactLoopInput& in, double* __restrict fx, doub
     if (d2 >= rsum * rsum) {
       // Open: the history is forgotten and a cement bond, if any, is lost for good.
       if (flags[k]) {
-        broken_opening += (flags[k] & kCemented) ? 1 : 0;
+        acc.broken_opening += (flags[k] & kCemented) ? 1 : 0;
         flags[k] = 0;
         tangential[k] = 0.0;
       }
       continue;
     }
     const double dist = std::sqrt(d2);
-    overlap_excess = std::max(overlap_excess, (rsum - dist) - in.max_overlap_fraction * rsum);
+    acc.overlap_excess =
+        std::max(acc.overlap_excess, (rsum - dist) - in.max_overlap_fraction * rsum);
     const double inv_dist = 1.0 / dist;
     const double nx = lx * inv_dist, ny = ly * inv_dist;
     // Velocity of the contact point of j relative to that of i (affine part L l included).
@@ -58,7 +55,7 @@ void contact_loop_scalar(const ContactLoopInput& in, double* __restrict fx, doub
     const double tangential_velocity = -rvx * ny + rvy * nx - (om[i] * r[i] + om[j] * r[j]);
     const ContactStep c = contact_step(constants, rsum - dist, normal_velocity, tangential_velocity,
                                        damping[k], tangential[k], flags[k]);
-    broken_sliding += (flags[k] & kCemented) && !(c.flags & kCemented) ? 1 : 0;
+    acc.broken_sliding += (flags[k] & kCemented) && !(c.flags & kCemented) ? 1 : 0;
     tangential[k] = c.tangential_force;
     flags[k] = c.flags;
     const double fxk = c.normal_force * nx - c.tangential_force * ny;
@@ -69,32 +66,20 @@ void contact_loop_scalar(const ContactLoopInput& in, double* __restrict fx, doub
     fy[i] -= fyk;
     tq[i] -= r[i] * c.tangential_force;
     tq[j] -= r[j] * c.tangential_force;
-    s00 += fxk * lx;
-    s01 += fxk * ly;
-    s10 += fyk * lx;
-    s11 += fyk * ly;
-    branch_sum += d2;
-    damping_branch_sum += damping[k] * d2;
+    acc.s00 += fxk * lx;
+    acc.s01 += fxk * ly;
+    acc.s10 += fyk * lx;
+    acc.s11 += fyk * ly;
+    acc.branch_sum += d2;
+    acc.damping_branch_sum += damping[k] * d2;
     if constexpr (kTrackEnergy) {
-      friction_loss += c.friction_loss;
-      breakage += c.breakage_energy;
-      damping_loss += damping[k] * normal_velocity * normal_velocity * dt;
+      acc.friction_loss += c.friction_loss;
+      acc.breakage += c.breakage_energy;
+      acc.damping_loss += damping[k] * normal_velocity * normal_velocity * dt;
     }
-    ++touching;
+    ++acc.touching;
   }
-  sums = ContactLoopSums{s00,
-                         s01,
-                         s10,
-                         s11,
-                         branch_sum,
-                         damping_branch_sum,
-                         friction_loss,
-                         damping_loss,
-                         breakage,
-                         broken_sliding,
-                         broken_opening,
-                         touching,
-                         overlap_excess};
+  sums = acc;
 }
 
 template void contact_loop_scalar<true>(const ContactLoopInput&, double*, double*, double*,
