@@ -38,7 +38,10 @@ struct ContactLoopInput {
   double max_overlap_fraction;
 };
 
-// Forces accumulate into fx, fy, tq (zeroed by the caller); the sums are in pair order.
+// Forces accumulate into fx, fy, tq (zeroed by the caller); the stress sums are in pair order.
+// The energy ledger's three sums are in eight partial sums, partial l over the pairs k with
+// k mod 8 = l in order, added as `lane_sum` does: they feed no force, and the vector kernel
+// then keeps them in its lanes instead of scattering them (the result is the same in both).
 struct ContactLoopSums {
   double s00 = 0, s01 = 0, s10 = 0, s11 = 0;  // sum of f (x) l over touching contacts
   double branch_sum = 0, damping_branch_sum = 0;
@@ -47,6 +50,12 @@ struct ContactLoopSums {
   std::size_t touching = 0;
   double overlap_excess = -1.0;  // max over contacts of overlap - max_overlap_fraction * rsum
 };
+
+// ((p0 + p1) + (p2 + p3)) + ((p4 + p5) + (p6 + p7)): the fixed order of the ledger's partials.
+inline double lane_sum(const double* partial) {
+  return ((partial[0] + partial[1]) + (partial[2] + partial[3])) +
+         ((partial[4] + partial[5]) + (partial[6] + partial[7]));
+}
 
 template <bool kTrackEnergy>
 void contact_loop_scalar(const ContactLoopInput& in, double* fx, double* fy, double* tq,

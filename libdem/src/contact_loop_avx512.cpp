@@ -166,13 +166,16 @@ FEMDEM_AVX512 void contact_loop_avx512_impl(const ContactLoopInput& in, double* 
   // blocks, so the CPU overlaps their long latency chains (loads, sqrt, division); the
   // scalar pass then scatters the chunk in pair order.
   constexpr std::size_t kChunk = 256;  // pairs, a multiple of 8 (the buffers stay in L1)
+  static_assert(kChunk % 8 == 0, "blocks must start at multiples of 8 (the ledger lanes)");
   alignas(64) std::uint32_t grain_i[kChunk + 16], grain_j[kChunk + 16];
   alignas(64) double force_x[kChunk + 8], force_y[kChunk + 8], torque_i[kChunk + 8],
       torque_j[kChunk + 8];
   alignas(64) double p00[kChunk + 8], p01[kChunk + 8], p10[kChunk + 8], p11[kChunk + 8],
       branch2[kChunk + 8], damping_branch2[kChunk + 8];
-  alignas(64) double slip_loss[kTrackEnergy ? kChunk + 8 : 1],
-      bond_energy[kTrackEnergy ? kChunk + 8 : 1], dashpot_loss[kTrackEnergy ? kChunk + 8 : 1];
+  // The energy ledger's partial sums, lane l = pairs k with k mod 8 = l (blocks start at
+  // multiples of 8), as the scalar loop's.
+  __m512d slip_lanes = _mm512_setzero_pd(), bond_lanes = _mm512_setzero_pd(),
+          dashpot_lanes = _mm512_setzero_pd();
 
   for (std::size_t chunk = 0; chunk < in.pairs; chunk += kChunk) {
     const std::size_t chunk_end = std::min(in.pairs, chunk + kChunk);
@@ -301,18 +304,19 @@ FEMDEM_AVX512 void contact_loop_avx512_impl(const ContactLoopInput& in, double* 
             slide,
             _mm512_mul_pd(_mm512_add_pd(tangential_before, clipped), _mm512_sub_pd(trial, clipped)),
             half_inverse_kt);
-        compress_store(slip_loss + filled, touch, slip);
-        compress_store(bond_energy + filled, touch,
-                       _mm512_maskz_mul_pd(bond_breaks, minus_cohesion_force, overlap));
-        compress_store(
-            dashpot_loss + filled, touch,
+        slip_lanes = _mm512_mask_add_pd(slip_lanes, touch, slip_lanes, slip);
+        bond_lanes =
+            _mm512_mask_add_pd(bond_lanes, touch, bond_lanes,
+                               _mm512_maskz_mul_pd(bond_breaks, minus_cohesion_force, overlap));
+        dashpot_lanes = _mm512_mask_add_pd(
+            dashpot_lanes, touch, dashpot_lanes,
             _mm512_mul_pd(_mm512_mul_pd(_mm512_mul_pd(damping, normal_velocity), normal_velocity),
                           dt));
       }
 
       filled += static_cast<std::size_t>(__builtin_popcount(touch));
     }
-    // The scalar pass: scatter and sums in pair order.
+    // The scalar pass: scatter and stress sums in pair order.
     for (std::size_t c = 0; c < filled; ++c) {
       const std::uint32_t i = grain_i[c], j = grain_j[c];
       fx[j] += force_x[c];
@@ -327,15 +331,19 @@ FEMDEM_AVX512 void contact_loop_avx512_impl(const ContactLoopInput& in, double* 
       acc.s11 += p11[c];
       acc.branch_sum += branch2[c];
       acc.damping_branch_sum += damping_branch2[c];
-      if constexpr (kTrackEnergy) {
-        acc.friction_loss += slip_loss[c];
-        acc.breakage += bond_energy[c];
-        acc.damping_loss += dashpot_loss[c];
-      }
     }
     acc.touching += filled;
   }
   acc.overlap_excess = _mm512_reduce_max_pd(overlap_excess);
+  if constexpr (kTrackEnergy) {
+    alignas(64) double lanes[8];
+    _mm512_store_pd(lanes, slip_lanes);
+    acc.friction_loss = lane_sum(lanes);
+    _mm512_store_pd(lanes, bond_lanes);
+    acc.breakage = lane_sum(lanes);
+    _mm512_store_pd(lanes, dashpot_lanes);
+    acc.damping_loss = lane_sum(lanes);
+  }
   sums = acc;
 }
 

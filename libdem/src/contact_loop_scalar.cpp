@@ -25,7 +25,10 @@ void contact_loop_scalar(const ContactLoopInput& in, double* __restrict fx, doub
   const double dt = in.dt;
   const ContactConstants& constants = in.constants;
 
-  ContactLoopSums acc;  // a local copy: the compiler keeps its members in registers
+  ContactLoopSums acc;
+  double slip_partial[8] = {}, bond_partial[8] = {},
+         dashpot_partial[8] =
+             {};  // the ledger's  // a local copy: the compiler keeps its members in registers
   for (std::size_t k = 0; k < in.pairs; ++k) {
     const std::uint32_t i = first[k], j = second[k];
     const double dsx = minimum_image(sx[j] - sx[i]);
@@ -73,11 +76,17 @@ void contact_loop_scalar(const ContactLoopInput& in, double* __restrict fx, doub
     acc.branch_sum += d2;
     acc.damping_branch_sum += damping[k] * d2;
     if constexpr (kTrackEnergy) {
-      acc.friction_loss += c.friction_loss;
-      acc.breakage += c.breakage_energy;
-      acc.damping_loss += damping[k] * normal_velocity * normal_velocity * dt;
+      const std::size_t lane = k % 8;
+      slip_partial[lane] += c.friction_loss;
+      bond_partial[lane] += c.breakage_energy;
+      dashpot_partial[lane] += damping[k] * normal_velocity * normal_velocity * dt;
     }
     ++acc.touching;
+  }
+  if constexpr (kTrackEnergy) {
+    acc.friction_loss = lane_sum(slip_partial);
+    acc.breakage = lane_sum(bond_partial);
+    acc.damping_loss = lane_sum(dashpot_partial);
   }
   sums = acc;
 }
