@@ -125,9 +125,9 @@ void Rev::evaluate_forces() {
   state_.broken_by_opening = broken.second;
 }
 
-// The contact loop: ~95 % of the cost of a step. Plain structure-of-arrays scalar code over the
-// sorted half list; forces accumulate in list order, so the sums do not depend on when the list
-// was built (non-touching pairs add nothing).
+// The contact loop: ~75-95 % of the cost of a step, scalar or AVX-512 (contact_loop.hpp: the
+// same bits either way). Forces accumulate in list order, so the sums do not depend on when
+// the list was built (non-touching pairs add nothing).
 void Rev::compute_forces() {
   if (state_.track_energy)
     contact_loop<true>();
