@@ -207,10 +207,19 @@ BiaxialSummary run_biaxial(const BiaxialScene& scene, const std::filesystem::pat
     log << "restart: from the checkpoint of increment " << resume->solver.increments
         << " (t = " << resume->solver.time << ")\n";
   }
-  std::ofstream history, gauss;
+  std::ofstream history, gauss, timing;
+  // OUT/timing.csv: where each increment's wall time went (docs/couple.md, "Timing split").
+  const char* timing_header =
+      "increment,wall_s,increment_s,rev_s,dem_thread_s,tangent_thread_s,fem_s,io_s\n";
   if (placement.write_outputs && resume) {
     reopen_csv(history, out_dir / "history.csv", resume->solver.increments);
     reopen_csv(gauss, out_dir / "gauss.csv", resume->solver.increments);
+    if (std::filesystem::exists(out_dir / "timing.csv")) {
+      reopen_csv(timing, out_dir / "timing.csv", resume->solver.increments);
+    } else {  // a run from before timing.csv existed: its rows start here
+      timing.open(out_dir / "timing.csv");
+      timing << timing_header;
+    }
   } else if (placement.write_outputs) {
     // A new run: checkpoints of an earlier run in this folder are not its own.
     std::filesystem::remove_all(out_dir / "checkpoints");
@@ -220,6 +229,9 @@ BiaxialSummary run_biaxial(const BiaxialScene& scene, const std::filesystem::pat
     history << "increment,time,eps11,q_over_s2,sigma1_over_s2,sigma1,epsv,newton_iterations,cuts,"
                "wall_s,work_macro,work_rev,hill_mandel_error\n";
     gauss << "increment,eps11,element,point,x,y,sigma11,sigma22,sigma12,s1,s2,cemented_fraction\n";
+    timing.open(out_dir / "timing.csv");
+    if (!timing) throw std::runtime_error(out_dir.string() + ": cannot write outputs");
+    timing << timing_header;
   }
   const double area0 = boundary_area(mesh, Eigen::VectorXd::Zero(2 * mesh.nodes.size()));
   const auto &tl = mesh.group("corner_tl").nodes, &tr = mesh.group("corner_tr").nodes;
@@ -355,14 +367,48 @@ BiaxialSummary run_biaxial(const BiaxialScene& scene, const std::filesystem::pat
                           solver.increments());
   };
   if (!resume) record(0, 0.0, 0, 0);
+  // The timing split of an increment: the REV evaluations (wall seconds of the material calls,
+  // and the thread seconds of this process's points in the DEM and in the tangent), the outputs
+  // and checkpoint written after it (io), and the rest (fem: assembly, linear solves, the
+  // solver's bookkeeping). Summed over the materials (the weak zone has its own).
+  auto rev_timing = [&] {
+    RevMaterial::Timing total;
+    for (const fem::MaterialAssignment& assignment : materials) {
+      const auto& t = static_cast<const RevMaterial*>(assignment.model.get())->timing();
+      total.evaluate_wall_s += t.evaluate_wall_s;
+      total.dem_thread_s += t.dem_thread_s;
+      total.tangent_thread_s += t.tangent_thread_s;
+    }
+    return total;
+  };
+  RevMaterial::Timing last_timing = rev_timing();
+  double last_row_time = wall(), checkpoint_carry_s = 0.0;
   try {
     solver.run_stage(stage, [&](const fem::IncrementReport& r) {
+      const double io_start = wall();
       record(r.increment, r.time, r.iterations, r.cuts, r.path_controlled);
       if (fields) fields->write_increment(solver, r, true);
+      // The row goes out before the checkpoint (a checkpointed increment always has its row);
+      // the checkpoint's time is counted in the next row's io.
+      const double row_time = wall();
+      const RevMaterial::Timing now = rev_timing();
+      const double rev_s = now.evaluate_wall_s - last_timing.evaluate_wall_s;
+      const double io_s = row_time - io_start + checkpoint_carry_s;
+      const double increment_s = row_time - last_row_time;
+      char line[256];
+      std::snprintf(line, sizeof line, "%d,%.3f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f\n", r.increment,
+                    row_time, increment_s, rev_s, now.dem_thread_s - last_timing.dem_thread_s,
+                    now.tangent_thread_s - last_timing.tangent_thread_s, increment_s - rev_s - io_s,
+                    io_s);
+      timing << line;
+      timing.flush();
+      last_timing = now;
+      last_row_time = row_time;
       const bool stop = control.stop_requested && control.stop_requested();
       if (control.checkpoints &&
           (stop || (control.checkpoint_every > 0 && r.increment % control.checkpoint_every == 0)))
         checkpoint();
+      checkpoint_carry_s = wall() - row_time;
       if (stop) throw StopInIteration{};
     });
   } catch (const StopInIteration&) {

@@ -1,6 +1,7 @@
 #include "femdem/couple/rev_material.hpp"
 
 #include <algorithm>
+#include <chrono>
 #include <cstdio>
 #include <cstdlib>
 #include <cmath>
@@ -335,6 +336,11 @@ PointResult evaluate_rev_point(const dem::RevState& converged, const fem::Mat2& 
     result.failure = "trial F too far from the converged F (more than law max_increment)";
     return result;
   }
+  using clock = std::chrono::steady_clock;
+  const auto started = clock::now();
+  auto seconds_since = [](clock::time_point t) {
+    return std::chrono::duration<double>(clock::now() - t).count();
+  };
   try {
     dem::Rev rev(converged);
     const PointResponse r = drive_rev(rev, converged, Q * F * Q.transpose(), options);
@@ -351,13 +357,16 @@ PointResult evaluate_rev_point(const dem::RevState& converged, const fem::Mat2& 
       result.failure = "non-finite stress";
       return result;
     }
+    result.dem_seconds = seconds_since(started);
     if (!tangent) return result;
     if (options.tangent != TangentKind::perturbation) {
+      const auto tangent_started = clock::now();
       const Eigen::Matrix4d c_rev = options.tangent == TangentKind::elastic
                                         ? contact_spatial_tangent(rev)
                                         : condensed_spatial_tangent(rev);
       const Eigen::Matrix4d c = s2 * rotate4(c_rev, Q.transpose());
       result.A = spatial_to_material_tangent(c, result.sigma, F);
+      result.tangent_seconds = seconds_since(tangent_started);
     } else {
       const double h = options.perturbation;
       // Every probe follows the trial's plan (deformation duration, relaxation cap): the
@@ -391,6 +400,7 @@ PointResult evaluate_rev_point(const dem::RevState& converged, const fem::Mat2& 
           for (int i = 0; i < 2; ++i)
             for (int J = 0; J < 2; ++J) result.A(2 * i + J, 2 * k + L) = dP(i, J);
         }
+      result.dem_seconds = seconds_since(started);  // the probes are DEM runs
     }
     if (!result.A.allFinite()) result.failure = "non-finite tangent";
   } catch (const std::exception& e) {
@@ -416,6 +426,7 @@ void RevMaterial::evaluate(std::span<const fem::Mat2> F_trial, std::span<fem::Ma
                      " points, initialized with " + std::to_string(n));
   const bool want_tangent = tangent == fem::TangentRequest::consistent;
   if (want_tangent && A.size() != n) throw fem::Error("RevMaterial: tangent span of wrong size");
+  const auto started = std::chrono::steady_clock::now();
   // 1. The points owned here, on the thread pool; 2. the others through the exchange.
   const std::vector<std::size_t> mine = exchange_->owned(n);
   trial_results_.assign(n, PointResult{});
@@ -431,6 +442,12 @@ void RevMaterial::evaluate(std::span<const fem::Mat2> F_trial, std::span<fem::Ma
     }
   });
   exchange_->share(F_trial, want_tangent, trial_results_);
+  timing_.evaluate_wall_s +=
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+  for (std::size_t q : mine) {
+    timing_.dem_thread_s += trial_results_[q].dem_seconds;
+    timing_.tangent_thread_s += trial_results_[q].tangent_seconds;
+  }
   ++evaluations_;
   last_relax_steps_ = 0;
   std::size_t capped = 0;

@@ -20,6 +20,12 @@ set_tests_properties(couple.femdem_bad_scene_message PROPERTIES
 add_test(NAME couple.femdem_tiny_run COMMAND femdem run --scene ${data}/tiny.yaml --out couple-tiny)
 set_tests_properties(couple.femdem_tiny_run PROPERTIES TIMEOUT 300
   PASS_REGULAR_EXPRESSION "increments=[1-9]")
+# OUT/timing.csv: the per-increment split REV (DEM, tangent) / FEM / I/O adds up.
+add_test(NAME couple.femdem_timing_split
+  COMMAND ${FEMDEM_PLOT_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/timing_split.py $<TARGET_FILE:femdem>
+          ${data}/tiny.yaml ${CMAKE_CURRENT_BINARY_DIR}/timing-split)
+set_tests_properties(couple.femdem_timing_split PROPERTIES TIMEOUT 300
+  PASS_REGULAR_EXPRESSION "all checks passed")
 
 # File-based co-simulation (docs/cosim.md): the workflow's own check target runs the tiny scene
 # through request/response files with 3 femdem-rev parts launched by make -j2, then in-process,
@@ -47,6 +53,13 @@ if(TARGET femdem::couple_mpi)
   set_tests_properties(couple.mpi_ranks_equal_in_process PROPERTIES TIMEOUT 600
     PASS_REGULAR_EXPRESSION "1 and 2 ranks agree exactly")
 endif()
+# The Gauss-point scaling benchmark (bench/couple/points.sh) on its smallest mesh: it runs, its
+# table has the columns, and threads / ranks give the 1-thread numbers.
+add_test(NAME couple.bench_points_smoke
+  COMMAND env BIN=$<TARGET_FILE_DIR:femdem> sh ${PROJECT_SOURCE_DIR}/bench/couple/points.sh
+          ${CMAKE_CURRENT_BINARY_DIR}/bench-points 2 1x2)
+set_tests_properties(couple.bench_points_smoke PROPERTIES TIMEOUT 300
+  PASS_REGULAR_EXPRESSION "every variant gives the 1-thread numbers")
 # The same with the condensed tangent: the request carries the tangent kind to femdem-rev.
 add_test(NAME couple.cosim_condensed_files_equal_in_process
   COMMAND make -s -C ${PROJECT_SOURCE_DIR}/workflows/cosim clean check BUILD=${PROJECT_BINARY_DIR}

@@ -11,6 +11,7 @@
 #include <iostream>
 #include <optional>
 
+#include "allocator.hpp"
 #include "cli.hpp"
 #include "femdem/couple/biaxial.hpp"
 #include "femdem_default_scene.inc"  // kDefaultScene, kDefaultSceneName (cmake/)
@@ -54,6 +55,7 @@ std::filesystem::path write_default_scene() {
 }  // namespace
 
 int main(int argc, char** argv) {
+  femdem::cli::keep_freed_memory_in_process();  // see allocator.hpp: page faults in the tangent
   if (argc < 2 || !std::strcmp(argv[1], "--help") || !std::strcmp(argv[1], "-h")) {
     top_help();
     return argc < 2 ? 2 : 0;

@@ -5,10 +5,12 @@
 #include <cstdio>
 #include <iostream>
 
+#include "allocator.hpp"
 #include "cli.hpp"
 #include "femdem/couple/file_exchange.hpp"
 
 int main(int argc, char** argv) {
+  femdem::cli::keep_freed_memory_in_process();  // see allocator.hpp: page faults in the tangent
   femdem::cli::Arguments args(
       "femdem-rev",
       "Evaluates the Gauss-point REVs of part I of K of a co-simulation request file\n"

@@ -9,7 +9,13 @@ sigma2: 100.0e3          # Pa
 loading: {axial_strain: 0.1, increments: 100}
 law:
   inertial_number: 1.0e-3
-  tangent: condensed     # 4.5x fewer Newton iterations than elastic on this case (docs/couple.md)
+  # elastic / full Newton: the fastest tangent x strategy on this case (docs/benchmarks.md,
+  # bench/couple/tangent_newton.sh): to 1 % 147 s against 193 s for condensed / full (whose
+  # sparse LU per point and iteration costs more than the iterations it saves), and after the
+  # peak, from the checkpoint of increment 209 (2.81 %), +0.45 % of axial strain in 300 s
+  # against +0.03 % (the condensed tangent's steps stay at 5e-5 of strain). Increments 1-209 of
+  # out-paper/ ran with condensed.
+  tangent: elastic
   # max_steps 400 from increment 121 on, as the diagnosis of the divergence at 1.876 % advised
   # (the band's REVs did not settle within 200); alone it did not get past 1.876 %, the line
   # search below did.

@@ -31,7 +31,11 @@ struct PointResult {
   double work_density = 0.0;
   std::uint64_t relax_steps = 0;  ///< DEM steps of the relaxation
   std::uint64_t dem_steps = 0;    ///< all DEM steps of this evaluation (the point's cost)
-  std::string failure;            ///< empty when the point responded
+  /// Seconds this evaluation spent in the DEM (drive, relaxation, probes) and in the tangent
+  /// (elastic / condensed), on the thread that ran it. For the run's timing split only: not
+  /// carried by the exchange records (a point evaluated elsewhere arrives with zeros).
+  double dem_seconds = 0.0, tangent_seconds = 0.0;
+  std::string failure;  ///< empty when the point responded
 };
 
 /// Fixed-size numeric record of a PointResult (P, sigma, A, the scalars, a failure flag), for

@@ -161,6 +161,13 @@ class RevMaterial final : public fem::MaterialModel {
   /// Totals of the last evaluate(): DEM steps of the relaxations, over all points.
   std::uint64_t last_relax_steps() const { return last_relax_steps_; }
   std::size_t evaluations() const { return evaluations_; }
+  /// Where evaluate() spent its time, summed over every call since construction: wall seconds
+  /// of the calls (threads, the exchange with other processes or files included), and the
+  /// thread seconds of the points evaluated in this process, in the DEM and in the tangent.
+  struct Timing {
+    double evaluate_wall_s = 0.0, dem_thread_s = 0.0, tangent_thread_s = 0.0;
+  };
+  const Timing& timing() const { return timing_; }
 
  private:
   void derive_converged_outputs();
@@ -177,6 +184,7 @@ class RevMaterial final : public fem::MaterialModel {
   std::vector<double> converged_cemented_, converged_z_, converged_work_;
   std::uint64_t last_relax_steps_ = 0;
   std::size_t evaluations_ = 0;
+  Timing timing_;
 };
 
 }  // namespace femdem::couple
