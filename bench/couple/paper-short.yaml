@@ -1,7 +1,8 @@
 # The paper case (workflows/paper-biaxial/paper.yaml: 8 x 16 Q8, 512 REVs of 400 grains, the weak
 # element) cut to its first two increments (0.2 % axial strain), for the placement benchmark at
 # the paper's size: bench/couple/scaling.sh bench/couple/paper-short.yaml OUT 2 (docs/benchmarks.md).
-# Only the loading line differs from paper.yaml.
+# Only the loading line differs from paper.yaml as it was when measured (tangent: condensed;
+# paper.yaml now uses elastic, docs/benchmarks.md).
 geometry: {width: 0.05, height: 0.1, nx: 8, ny: 16}
 rev:
   config: {n_grains: 400, seed: 1}

@@ -8,6 +8,8 @@
 #include <stdexcept>
 #include <thread>
 
+#include <Eigen/SVD>
+
 #include "femdem/couple/thread_pool.hpp"
 #include "femdem/dem/rev_io.hpp"
 #include "h5_file.hpp"
@@ -183,6 +185,41 @@ std::vector<std::size_t> balanced_ranges(std::size_t n, int parts,
   return offsets;
 }
 
+double planned_point_cost(const fem::Mat2& F_converged, const fem::Mat2& F_trial, double time_step,
+                          double grains, bool tangent, const RevLawOptions& law) {
+  const Eigen::JacobiSVD<Eigen::Matrix2d> svd(F_trial - F_converged);  // rotation invariant
+  const double duration = svd.singularValues()(0) / law.inertial_number;
+  const double drive = std::max(1.0, std::ceil(duration / time_step - 1e-9));
+  double relax = static_cast<double>(law.max_relax_steps);
+  if (law.relax_per_deform_step > 0.0)  // the cap of plan_drive, truncated as there
+    relax = std::min(relax, std::floor(law.relax_per_deform_step * drive));
+  double cost = drive + relax;
+  if (tangent && law.tangent == TangentKind::perturbation) cost *= 5.0;
+  if (tangent && law.tangent == TangentKind::condensed) cost += kCondensedStepsPerGrain * grains;
+  return cost;
+}
+
+std::vector<double> FileExchange::planned_costs(std::span<const fem::Mat2> F_trial, bool tangent) {
+  const std::size_t n = F_trial.size();
+  if (converged_F_.size() != n) {  // before the first commit: point q is initial state q % k
+    const std::vector<fem::Mat2> initial_F = converged_F_;
+    const std::vector<double> initial_dt = time_step_, initial_grains = grains_;
+    converged_F_.resize(n);
+    time_step_.resize(n);
+    grains_.resize(n);
+    for (std::size_t q = 0; q < n; ++q) {
+      converged_F_[q] = initial_F[q % initial_F.size()];
+      time_step_[q] = initial_dt[q % initial_dt.size()];
+      grains_[q] = initial_grains[q % initial_grains.size()];
+    }
+  }
+  std::vector<double> cost(n);
+  for (std::size_t q = 0; q < n; ++q)
+    cost[q] =
+        planned_point_cost(converged_F_[q], F_trial[q], time_step_[q], grains_[q], tangent, law_);
+  return cost;
+}
+
 FileExchange::FileExchange(FileExchangeOptions options, std::string material,
                            const std::vector<dem::RevState>& initial_states,
                            const RevLawOptions& law)
@@ -194,16 +231,26 @@ FileExchange::FileExchange(FileExchangeOptions options, std::string material,
   if (initial_states.empty()) throw std::invalid_argument("file exchange: no initial REV state");
   std::filesystem::remove_all(folder());
   std::filesystem::create_directories(folder());
-  for (std::size_t k = 0; k < initial_states.size(); ++k)
+  for (std::size_t k = 0; k < initial_states.size(); ++k) {
     dem::save_rev((folder() / ("initial-" + std::to_string(k) + ".h5")).string(),
                   initial_states[k]);
+    // F in the FEM frame: F_rev = Q F Q^T.
+    converged_F_.push_back(law_.frame.transpose() * dem::deformation_gradient(initial_states[k]) *
+                           law_.frame);
+    time_step_.push_back(initial_states[k].time_step);
+    grains_.push_back(static_cast<double>(initial_states[k].size()));
+  }
 }
 
 void FileExchange::share(std::span<const fem::Mat2> F_trial, bool tangent,
                          std::span<PointResult> results) {
   const std::size_t n = F_trial.size();
   const long long id = next_request_++;
-  const std::vector<std::size_t> offsets = balanced_ranges(n, options_.parts, last_cost_);
+  // The split: equal planned cost per part (the DEM steps each point's trial F asks for, known
+  // here before any REV runs), so that every part finishes at about the same time.
+  const std::vector<std::size_t> offsets =
+      balanced_ranges(n, options_.parts, planned_costs(F_trial, tangent));
+  last_F_.assign(F_trial.begin(), F_trial.end());
   {
     const std::filesystem::path path = folder() / request_name(id);
     h5::Writer w(path, kRequestFormat, kExchangeFormatVersion);
@@ -238,7 +285,6 @@ void FileExchange::share(std::span<const fem::Mat2> F_trial, bool tangent,
   // Gather the parts (waiting for them when someone else runs the REV tools).
   const auto deadline =
       std::chrono::steady_clock::now() + std::chrono::duration<double>(options_.wait_seconds);
-  last_cost_.assign(n, 1.0);
   for (int part = 0; part < options_.parts; ++part) {
     const std::size_t first = offsets[part], count = offsets[part + 1] - first;
     if (count == 0) continue;
@@ -260,13 +306,13 @@ void FileExchange::share(std::span<const fem::Mat2> F_trial, bool tangent,
           std::span<const double>(records).subspan(k * kPointRecordSize, kPointRecordSize));
       if (!results[first + k].failure.empty() && !failures.empty())
         results[first + k].failure = failures;
-      last_cost_[first + k] = static_cast<double>(results[first + k].dem_steps);
     }
   }
 }
 
 void FileExchange::committed(std::vector<dem::RevState>&) {
   base_ = last_request_;
+  if (!last_F_.empty()) converged_F_ = last_F_;
   // Only the base's files are needed from now on.
   for (const auto& entry : std::filesystem::directory_iterator(folder())) {
     const std::string name = entry.path().filename().string();
@@ -286,6 +332,14 @@ void FileExchange::restored(const std::vector<dem::RevState>& converged) {
   initial_states_ = converged.size();
   base_ = -1;
   last_request_ = -1;
+  converged_F_.clear();
+  time_step_.clear();
+  grains_.clear();
+  for (const dem::RevState& state : converged) {
+    converged_F_.push_back(law_.frame.transpose() * dem::deformation_gradient(state) * law_.frame);
+    time_step_.push_back(state.time_step);
+    grains_.push_back(static_cast<double>(state.size()));
+  }
 }
 
 void FileExchange::gather_states(std::vector<dem::RevState>& converged) {

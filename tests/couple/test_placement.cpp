@@ -2,8 +2,10 @@
 // record that carries a point's result between processes.
 #include <catch2/catch.hpp>
 
+#include <cmath>
 #include <numeric>
 
+#include "couple_test_support.hpp"
 #include "femdem/couple/file_exchange.hpp"
 
 using namespace femdem;
@@ -70,4 +72,45 @@ TEST_CASE("a point result survives its numeric record bit for bit", "[couple]") 
   r.failure = "relaxation blew up";
   couple::pack_point_result(r, record);
   CHECK_FALSE(couple::unpack_point_result(record).failure.empty());
+}
+
+// The file exchange splits a request by the DEM steps each point will take, computed from its
+// trial F before any REV runs: with a fixed-length relaxation (tolerances 0) that plan is the
+// evaluation's exact step count, in any frame; the condensed tangent adds its per-grain share.
+TEST_CASE("planned_point_cost = the DEM steps an evaluation takes", "[couple]") {
+  const dem::RevState& rev = couple::test::small_rev();
+  couple::RevLawOptions law;
+  law.sigma2 = 100.0;
+  law.inertial_number = 1e-2;
+  law.unbalanced_tolerance = 0.0;  // the relaxation runs to its cap
+  law.kinetic_tolerance = 0.0;
+  law.max_relax_steps = 150;
+  law.relax_per_deform_step = 0.3;
+  law.tangent = couple::TangentKind::elastic;
+  const double grains = static_cast<double>(rev.size());
+  const fem::Mat2 F_n = fem::Mat2::Identity();
+  for (const double strain : {1e-6, 2e-4, 1e-3, 4e-3}) {  // relaxation capped by both rules
+    const fem::Mat2 F =
+        (fem::Mat2() << 1.0 - strain, 0.3 * strain, 0.0, 1.0 + 0.5 * strain).finished();
+    const couple::PointResult r = couple::evaluate_rev_point(rev, F, false, law, nullptr);
+    REQUIRE(r.failure.empty());
+    const double planned = couple::planned_point_cost(F_n, F, rev.time_step, grains, false, law);
+    INFO("strain " << strain << ": planned " << planned << ", ran " << r.dem_steps);
+    CHECK(planned == static_cast<double>(r.dem_steps));
+    // The same evaluation in a rotated frame plans the same steps.
+    couple::RevLawOptions rotated = law;
+    const double a = 0.7;
+    rotated.frame << std::cos(a), -std::sin(a), std::sin(a), std::cos(a);
+    const fem::Mat2 F_rotated = rotated.frame.transpose() * F * rotated.frame;
+    CHECK(couple::planned_point_cost(F_n, F_rotated, rev.time_step, grains, false, rotated) ==
+          planned);
+    // Tangents: elastic costs nothing extra, perturbation five evaluations, condensed its LU.
+    CHECK(couple::planned_point_cost(F_n, F, rev.time_step, grains, true, law) == planned);
+    couple::RevLawOptions probes = law, condensed = law;
+    probes.tangent = couple::TangentKind::perturbation;
+    condensed.tangent = couple::TangentKind::condensed;
+    CHECK(couple::planned_point_cost(F_n, F, rev.time_step, grains, true, probes) == 5.0 * planned);
+    CHECK(couple::planned_point_cost(F_n, F, rev.time_step, grains, true, condensed) ==
+          planned + couple::kCondensedStepsPerGrain * grains);
+  }
 }

@@ -8,6 +8,7 @@
 // request (the base), so a REV tool needs nothing but the files.
 #include <cstdint>
 #include <filesystem>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -51,8 +52,22 @@ class FileExchange final : public PointExchange {
   RevLawOptions law_;
   long long next_request_ = 0, last_request_ = -1, base_ = -1;
   std::size_t initial_states_ = 1;
-  std::vector<double> last_cost_;  ///< DEM steps per point of the last evaluation (balancing)
+  /// For the split of a request into parts (planned_cost): each point's converged F (FEM
+  /// frame), the F of the last request (converged at its commit), and its REV's time step and
+  /// grain count.
+  std::vector<fem::Mat2> converged_F_, last_F_;
+  std::vector<double> time_step_, grains_;
+  std::vector<double> planned_costs(std::span<const fem::Mat2> F_trial, bool tangent);
 };
+
+/// The DEM steps an evaluation of a point will take, known before it runs: the drive
+/// (ceil(|F_trial - F_n|_2 / I / dt), as plan_drive) plus its relaxation cap, times 5 with the
+/// perturbation tangent (four probes), plus the condensed tangent's sparse LU counted as
+/// kCondensedStepsPerGrain DEM steps per grain (measured: 7 ms ~ 350 steps of a 400-grain REV,
+/// docs/benchmarks.md). What the file exchange balances the parts by.
+inline constexpr double kCondensedStepsPerGrain = 0.9;
+double planned_point_cost(const fem::Mat2& F_converged, const fem::Mat2& F_trial, double time_step,
+                          double grains, bool tangent, const RevLawOptions& law);
 
 /// Split n points into `parts` contiguous ranges of about equal total cost (all costs equal
 /// when `cost` is empty). Deterministic; returns parts + 1 offsets.
