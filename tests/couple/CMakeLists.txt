@@ -58,7 +58,8 @@ endif()
 add_test(NAME couple.bench_points_smoke
   COMMAND env BIN=$<TARGET_FILE_DIR:femdem> sh ${PROJECT_SOURCE_DIR}/bench/couple/points.sh
           ${CMAKE_CURRENT_BINARY_DIR}/bench-points 2 1x2)
-set_tests_properties(couple.bench_points_smoke PROPERTIES TIMEOUT 300
+# (Label workflow: it runs mpirun, which the sanitizer tier leaves out, as it does the mpi tests.)
+set_tests_properties(couple.bench_points_smoke PROPERTIES TIMEOUT 300 LABELS workflow
   PASS_REGULAR_EXPRESSION "every variant gives the 1-thread numbers")
 # The same with the condensed tangent: the request carries the tangent kind to femdem-rev.
 add_test(NAME couple.cosim_condensed_files_equal_in_process
