@@ -188,12 +188,8 @@ std::vector<std::size_t> balanced_ranges(std::size_t n, int parts,
 double planned_point_cost(const fem::Mat2& F_converged, const fem::Mat2& F_trial, double time_step,
                           double grains, bool tangent, const RevLawOptions& law) {
   const Eigen::JacobiSVD<Eigen::Matrix2d> svd(F_trial - F_converged);  // rotation invariant
-  const double duration = svd.singularValues()(0) / law.inertial_number;
-  const double drive = std::max(1.0, std::ceil(duration / time_step - 1e-9));
-  double relax = static_cast<double>(law.max_relax_steps);
-  if (law.relax_per_deform_step > 0.0)  // the cap of plan_drive, truncated as there
-    relax = std::min(relax, std::floor(law.relax_per_deform_step * drive));
-  double cost = drive + relax;
+  const DriveSteps steps = drive_steps(svd.singularValues()(0), time_step, law);
+  double cost = static_cast<double>(steps.drive + steps.relax_cap);
   if (tangent && law.tangent == TangentKind::perturbation) cost *= 5.0;
   if (tangent && law.tangent == TangentKind::condensed) cost += kCondensedStepsPerGrain * grains;
   return cost;

@@ -37,6 +37,19 @@ std::string to_string(TangentKind kind) {
   return "?";
 }
 
+DriveSteps drive_steps(double change, double time_step, const RevLawOptions& options) {
+  DriveSteps steps;
+  // The same step count as deform_to's.
+  const double duration = change / options.inertial_number;
+  steps.drive = static_cast<std::uint64_t>(std::max(1.0, std::ceil(duration / time_step - 1e-9)));
+  steps.relax_cap = options.max_relax_steps;
+  if (options.relax_per_deform_step > 0.0)
+    steps.relax_cap = std::min<std::uint64_t>(
+        steps.relax_cap,
+        static_cast<std::uint64_t>(options.relax_per_deform_step * double(steps.drive)));
+  return steps;
+}
+
 DrivePlan plan_drive(const dem::RevState& start, const Eigen::Matrix2d& F_target,
                      const RevLawOptions& options) {
   const Eigen::Matrix2d F_n = dem::deformation_gradient(start);
@@ -46,12 +59,7 @@ DrivePlan plan_drive(const dem::RevState& start, const Eigen::Matrix2d& F_target
   const double change = svd.singularValues()(0);
   DrivePlan plan;
   plan.duration = change / options.inertial_number;
-  // The same step count as deform_to's.
-  const double deform_steps = std::max(1.0, std::ceil(plan.duration / start.time_step - 1e-9));
-  plan.relax_cap = options.max_relax_steps;
-  if (options.relax_per_deform_step > 0.0)
-    plan.relax_cap = std::min<std::uint64_t>(
-        plan.relax_cap, static_cast<std::uint64_t>(options.relax_per_deform_step * deform_steps));
+  plan.relax_cap = drive_steps(change, start.time_step, options).relax_cap;
   return plan;
 }
 

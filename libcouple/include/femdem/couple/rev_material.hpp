@@ -77,6 +77,13 @@ struct DrivePlan {
 };
 DrivePlan plan_drive(const dem::RevState& start, const Eigen::Matrix2d& F_target,
                      const RevLawOptions& options);
+/// The DEM steps of a drive over `change` (spectral norm of F_target - F_n) at `time_step`, and
+/// the relaxation cap that follows: what plan_drive and drive_rev use, and what the file
+/// exchange plans its parts by (planned_point_cost).
+struct DriveSteps {
+  std::uint64_t drive = 1, relax_cap = 0;
+};
+DriveSteps drive_steps(double change, double time_step, const RevLawOptions& options);
 
 /// Restore `start` into `rev`, drive it to F_target at `rate`, relax. Returns the response.
 PointResponse drive_rev(dem::Rev& rev, const dem::RevState& start, const Eigen::Matrix2d& F_target,
