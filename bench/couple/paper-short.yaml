@@ -1,8 +1,8 @@
 # The paper case (workflows/paper-biaxial/paper.yaml: 8 x 16 Q8, 512 REVs of 400 grains, the weak
 # element) cut to its first two increments (0.2 % axial strain), for the placement benchmark at
 # the paper's size: bench/couple/scaling.sh bench/couple/paper-short.yaml OUT 2 (docs/benchmarks.md).
-# Only the loading line differs from paper.yaml as it was when measured (tangent: condensed;
-# paper.yaml now uses elastic, docs/benchmarks.md).
+# Only the loading line differs from paper.yaml (elastic tangent since 14 Dec 2026; the table
+# of 13 Dec in docs/benchmarks.md was measured with the condensed one).
 geometry: {width: 0.05, height: 0.1, nx: 8, ny: 16}
 rev:
   config: {n_grains: 400, seed: 1}
@@ -10,7 +10,13 @@ sigma2: 100.0e3          # Pa
 loading: {axial_strain: 0.002, increments: 2}
 law:
   inertial_number: 1.0e-3
-  tangent: condensed     # 4.5x fewer Newton iterations than elastic on this case (docs/couple.md)
+  # elastic / full Newton: the fastest tangent x strategy on this case (docs/benchmarks.md,
+  # bench/couple/tangent_newton.sh): to 1 % 147 s against 193 s for condensed / full (whose
+  # sparse LU per point and iteration costs more than the iterations it saves), and after the
+  # peak, from the checkpoint of increment 209 (2.81 %), +0.45 % of axial strain in 300 s
+  # against +0.03 % (the condensed tangent's steps stay at 5e-5 of strain). Increments 1-209 of
+  # out-paper/ ran with condensed.
+  tangent: elastic
   # max_steps 400 from increment 121 on, as the diagnosis of the divergence at 1.876 % advised
   # (the band's REVs did not settle within 200); alone it did not get past 1.876 %, the line
   # search below did.
@@ -19,13 +25,16 @@ law:
 # rule tying the two). Before the peak 2e-2 is above it; after the peak the 400-grain REVs in
 # the band leave |R|/ref at 2e-2 .. 4e-2 whatever the step (measured: femdem run with
 # log_iterations), so the tolerance is 4e-2, and the cycling policy accepts an attempt that
-# stops decreasing for 4 iterations at |R|/ref <= 8e-2 (counted in history.csv) instead of
+# stops decreasing for 4 iterations at |R|/ref <= 8e-2 (history.csv: accepted_at_floor) instead of
 # cutting the step to nothing. Line search on: at 1.876 % Newton diverged from its first
 # correction even at steps of 1e-6 of the nominal one (the band's REVs), and the halved
 # correction passes. (The run in out-paper/: increments 1-20 under displacement control with
 # 2e-2 / 5e-2, 21-100 with lateral path following, 101-120 with 4e-2 / 8e-2 and line search off
 # and max_steps 200, from 121 as here.)
-newton: {strategy: full, residual_tolerance: 4.0e-2, max_iterations: 30, stall_iterations: 4, stall_accept: 8.0e-2, line_search: true}
+# stall_accept 0.12 from increment 417 (eps11 = 6.83 %) on: there five band REVs had lost their
+# contact network (coordination 0.2 .. 2, diagnosis.txt) and |R|/ref stayed at 0.082 .. 0.084
+# at every step down to 1.5e-6 of the nominal one; increments 357-416 ran with 8e-2.
+newton: {strategy: full, residual_tolerance: 4.0e-2, max_iterations: 30, stall_iterations: 4, stall_accept: 0.12, line_search: true}
 # Path following (docs/couple.md) is off: with the lateral control (increments 21-100 of the
 # run in out-paper/) the increments after the peak were small in the top's displacement (the
 # specimen widened at an almost fixed top, tau went back 4 times by < 1e-4 relative), 0.016 %

@@ -1,8 +1,8 @@
 #!/bin/sh
 # Where the Gauss points run, and what it costs: the same short FEMxDEM scene in-process with 1
 # and N threads, over 1 and N MPI ranks, and file-based with 1, N and 2N femdem-rev parts
-# (launched by make -jN). Checks that every variant gives the in-process numbers exactly and
-# writes OUT/scaling.csv (docs/benchmarks.md).
+# (launched by make -jN), and with one part of N threads. Checks that every variant gives the
+# in-process numbers exactly and writes OUT/scaling.csv (docs/benchmarks.md).
 #   bench/couple/scaling.sh [SCENE] [OUT] [N]
 set -eu
 here=$(cd "$(dirname "$0")" && pwd)
@@ -41,4 +41,9 @@ for parts in 1 $n $((2 * n)); do
     --exchange "$out/parts-$parts/exchange" --parts "$parts" \
     --launch "make -s --no-print-directory -f $root/workflows/cosim/parts.mk BIN=$bin REQUEST={request} PARTS={parts} -j$n"
 done
+# One femdem-rev process per request using the N cores: its thread pool balances the points as
+# the in-process run does, so what remains is the cost of the files and of the process.
+run parts-1-threads-$n $n "$bin/femdem" run --scene "$scene" --out "$out/parts-1-threads-$n" --threads 1 \
+  --exchange "$out/parts-1-threads-$n/exchange" --parts 1 \
+  --launch "make -s --no-print-directory -f $root/workflows/cosim/parts.mk BIN=$bin REQUEST={request} PARTS=1 REV_THREADS=$n"
 echo "wrote $csv"

@@ -211,7 +211,17 @@ BiaxialSummary run_biaxial(const BiaxialScene& scene, const std::filesystem::pat
   // OUT/timing.csv: where each increment's wall time went (docs/couple.md, "Timing split").
   const char* timing_header =
       "increment,wall_s,increment_s,rev_s,dem_thread_s,tangent_thread_s,fem_s,io_s\n";
+  // accepted_at_floor (last column): 1 where the cycling policy accepted the increment at the
+  // noise floor (newton.stall_accept). A run resumed from a history.csv written before the column
+  // existed keeps that file's columns.
+  bool floor_column = true;
   if (placement.write_outputs && resume) {
+    {
+      std::ifstream in(out_dir / "history.csv");
+      std::string header;
+      std::getline(in, header);
+      floor_column = header.find(",accepted_at_floor") != std::string::npos;
+    }
     reopen_csv(history, out_dir / "history.csv", resume->solver.increments);
     reopen_csv(gauss, out_dir / "gauss.csv", resume->solver.increments);
     if (std::filesystem::exists(out_dir / "timing.csv")) {
@@ -227,7 +237,7 @@ BiaxialSummary run_biaxial(const BiaxialScene& scene, const std::filesystem::pat
     gauss.open(out_dir / "gauss.csv");
     if (!history || !gauss) throw std::runtime_error(out_dir.string() + ": cannot write outputs");
     history << "increment,time,eps11,q_over_s2,sigma1_over_s2,sigma1,epsv,newton_iterations,cuts,"
-               "wall_s,work_macro,work_rev,hill_mandel_error\n";
+               "wall_s,work_macro,work_rev,hill_mandel_error,accepted_at_floor\n";
     gauss << "increment,eps11,element,point,x,y,sigma11,sigma22,sigma12,s1,s2,cemented_fraction\n";
     timing.open(out_dir / "timing.csv");
     if (!timing) throw std::runtime_error(out_dir.string() + ": cannot write outputs");
@@ -256,7 +266,7 @@ BiaxialSummary run_biaxial(const BiaxialScene& scene, const std::filesystem::pat
   std::vector<double> last_work = solver.output("work_density");
   double work_macro_total = 0.0, work_rev_total = 0.0;
   auto record = [&](int increment, double time, int iterations, int cuts,
-                    bool path_controlled = false) {
+                    bool path_controlled = false, bool accepted_at_floor = false) {
     const Eigen::VectorXd& u = solver.displacement();
     const double eps11 = -solver.mean_displacement("top").y() / scene.height;
     const double top_width = scene.width + u(2 * tr[0]) - u(2 * tl[0]);
@@ -297,9 +307,12 @@ BiaxialSummary run_biaxial(const BiaxialScene& scene, const std::filesystem::pat
         increment > 0 ? (work_macro - work_rev) / std::max(std::abs(work_rev), 1e-300) : 0.0;
     const double w = wall();
     char line[512];
-    std::snprintf(line, sizeof line, "%d,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%d,%d,%.3f,%.9g,%.9g,%.6g\n",
-                  increment, time, eps11, q, sigma1 / scene.sigma2, sigma1, epsv, iterations, cuts,
-                  w, work_macro, work_rev, hill_mandel_error);
+    const int length = std::snprintf(line, sizeof line,
+                                     "%d,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%d,%d,%.3f,%.9g,%.9g,%.6g",
+                                     increment, time, eps11, q, sigma1 / scene.sigma2, sigma1, epsv,
+                                     iterations, cuts, w, work_macro, work_rev, hill_mandel_error);
+    std::snprintf(line + length, sizeof line - length, "%s\n",
+                  floor_column ? (accepted_at_floor ? ",1" : ",0") : "");
     history << line;  // one write per row, flushed (a killed run leaves at most half a row)
     history.flush();
     const auto& Fs = solver.deformation_gradients();
@@ -386,7 +399,7 @@ BiaxialSummary run_biaxial(const BiaxialScene& scene, const std::filesystem::pat
   try {
     solver.run_stage(stage, [&](const fem::IncrementReport& r) {
       const double io_start = wall();
-      record(r.increment, r.time, r.iterations, r.cuts, r.path_controlled);
+      record(r.increment, r.time, r.iterations, r.cuts, r.path_controlled, r.accepted_at_floor);
       if (fields) fields->write_increment(solver, r, true);
       // The row goes out before the checkpoint (a checkpointed increment always has its row);
       // the checkpoint's time is counted in the next row's io.

@@ -61,11 +61,12 @@ add_test(NAME couple.bench_points_smoke
 # (Label workflow: it runs mpirun, which the sanitizer tier leaves out, as it does the mpi tests.)
 set_tests_properties(couple.bench_points_smoke PROPERTIES TIMEOUT 300 LABELS workflow
   PASS_REGULAR_EXPRESSION "every variant gives the 1-thread numbers")
-# The same with the condensed tangent: the request carries the tangent kind to femdem-rev.
+# The same with the condensed tangent: the request carries the tangent kind to femdem-rev. Its
+# two parts run one after the other, each on 2 threads (REV_THREADS: femdem-rev --threads).
 add_test(NAME couple.cosim_condensed_files_equal_in_process
   COMMAND make -s -C ${PROJECT_SOURCE_DIR}/workflows/cosim clean check BUILD=${PROJECT_BINARY_DIR}
           SCENE=${data}/tiny_condensed.yaml OUT=${CMAKE_CURRENT_BINARY_DIR}/cosim-condensed PARTS=2
-          JOBS=2)
+          JOBS=1 REV_THREADS=2)
 set_tests_properties(couple.cosim_condensed_files_equal_in_process PROPERTIES TIMEOUT 600
   PASS_REGULAR_EXPRESSION "agree exactly")
 # The same with distinct REVs (rev.seeds): each point's initial REV must follow it to its part.
@@ -95,7 +96,10 @@ add_test(NAME couple.cycling_policy
     if $<TARGET_FILE:femdem> run --scene ${data}/noisy_peak_off.yaml --out $d/off --quiet > /dev/null 2> $d.off.txt; then echo 'FAIL: converged without the policy'; exit 1; fi; \
     grep -q 'no convergence' $d.off.txt || exit 1; \
     $<TARGET_FILE:femdem> run --scene ${data}/noisy_peak.yaml --out $d/on --quiet || exit 1; \
-    tail -1 $d/on/history.csv | cut -d, -f3 | grep -q '^0.012$' && echo 'cycling policy: completed to 1.2 %'")
+    tail -1 $d/on/history.csv | cut -d, -f3 | grep -q '^0.012$' || exit 1; \
+    head -1 $d/on/history.csv | cut -d, -f14 | grep -q '^accepted_at_floor$' || exit 1; \
+    n=$(cut -d, -f14 $d/on/history.csv | grep -c '^1$'); test $n -ge 1 || exit 1; \
+    echo \"cycling policy: completed to 1.2 %, $n increments accepted at the floor\"")
 set_tests_properties(couple.cycling_policy PROPERTIES TIMEOUT 300 PASS_REGULAR_EXPRESSION "completed to 1.2 %")
 
 # Path following (docs/couple.md): arc length through the REVs' peak to the end of the loading,

@@ -5,13 +5,16 @@
 #
 #   make quick            the quick paper scene (2 x 4 Q8, 80-grain REVs), PARTS parts
 #   make check            quick, then the same scene in-process, and compare the numbers
+#   PARTS=1 JOBS=1 REV_THREADS=2   one femdem-rev per request on 2 threads (one machine: the
+#                         thread pool balances the points; docs/benchmarks.md)
 BUILD ?= ../../build
 BIN := $(abspath $(BUILD))/bin
 SCENE ?= ../paper-biaxial/quick.yaml
 PARTS ?= 4
 JOBS ?= 2
+REV_THREADS ?= 1
 OUT ?= out-quick
-LAUNCH ?= $(MAKE) -s --no-print-directory -f $(CURDIR)/parts.mk BIN=$(BIN) REQUEST={request} PARTS={parts} -j$(JOBS)
+LAUNCH ?= $(MAKE) -s --no-print-directory -f $(CURDIR)/parts.mk BIN=$(BIN) REQUEST={request} PARTS={parts} REV_THREADS=$(REV_THREADS) -j$(JOBS)
 
 .PHONY: quick check clean
 quick: $(OUT)/done

@@ -4,7 +4,9 @@
 # peak_q_over_s2, wall_s, ...), curves.png (q/sigma2 against eps11, all meshes),
 # band_width.png (band width against element size) and maps.png (sqrt(J2) maps, profiles).
 #   make quick     4x8 and 8x16, 40 increments to eps11 = 6 %     -> out-quick/
-#   make full      16x32, 32x64, 64x128, 100 increments to 10 %    -> out/
+#   make full      8x16, 12x24, 16x32, 32x64, 100 increments to 10 %  -> out/
+#                  (FULL_MESHES=... for others; Newton stops on 20x40 near the peak and on 64x128 at
+#                  5.7 %: docs/second-gradient.md)
 #   make femdem    FEMxDEM (`femdem run`, 80-grain REVs) on 2x4 and 4x8 Q8 to eps11 = 3 %
 #                  -> out-femdem/ (about 1.5 + 16 min on 2 shared cores; docs/second-gradient.md)
 HERE    := $(dir $(abspath $(lastword $(MAKEFILE_LIST))))
@@ -23,7 +25,7 @@ TITLE   ?= classical
 COMPARE ?= $(HERE)../regularization/out-quick/bands.csv
 
 QUICK_MESHES := 4x8 8x16
-FULL_MESHES  := 16x32 32x64 64x128
+FULL_MESHES  ?= 8x16 12x24 16x32 32x64
 
 # FEMxDEM variant: meshes, REV size, strain, nominal increments, threads, and its modulus (Pa m^2,
 # sigma2 = 100 kPa; 0 = classical; the regularization Makefile sets it).

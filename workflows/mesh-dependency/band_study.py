@@ -305,7 +305,8 @@ def report(a):
         ax.set_title(mesh, fontsize=9)
         ax.set_xticks([])
         ax.set_yticks([])
-    fig.colorbar(sc, ax=axes[-2], shrink=0.7, label=r"$\sqrt{J_2(e)}$")
+    # Taken from all the maps together, so that no map is drawn smaller than the others.
+    fig.colorbar(sc, ax=list(axes[:-1]), shrink=0.7, pad=0.02, label=r"$\sqrt{J_2(e)}$")
     ax = axes[-1]
     for mesh, (n, w) in profiles:
         order = np.argsort(n)
@@ -313,8 +314,7 @@ def report(a):
     ax.set_xlabel("distance to the band axis")
     ax.set_ylabel(r"$(g - g_0)/\max$")
     ax.legend(fontsize=7)
-    fig.tight_layout()
-    fig.savefig(os.path.join(a.out, "maps.png"), dpi=150)
+    fig.savefig(os.path.join(a.out, "maps.png"), dpi=150, bbox_inches="tight")
     plt.close(fig)
     for r in rows:
         print(", ".join(f"{k}={v}" for k, v in r.items()))

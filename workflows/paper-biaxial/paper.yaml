@@ -24,13 +24,16 @@ law:
 # rule tying the two). Before the peak 2e-2 is above it; after the peak the 400-grain REVs in
 # the band leave |R|/ref at 2e-2 .. 4e-2 whatever the step (measured: femdem run with
 # log_iterations), so the tolerance is 4e-2, and the cycling policy accepts an attempt that
-# stops decreasing for 4 iterations at |R|/ref <= 8e-2 (counted in history.csv) instead of
+# stops decreasing for 4 iterations at |R|/ref <= 8e-2 (history.csv: accepted_at_floor) instead of
 # cutting the step to nothing. Line search on: at 1.876 % Newton diverged from its first
 # correction even at steps of 1e-6 of the nominal one (the band's REVs), and the halved
 # correction passes. (The run in out-paper/: increments 1-20 under displacement control with
 # 2e-2 / 5e-2, 21-100 with lateral path following, 101-120 with 4e-2 / 8e-2 and line search off
 # and max_steps 200, from 121 as here.)
-newton: {strategy: full, residual_tolerance: 4.0e-2, max_iterations: 30, stall_iterations: 4, stall_accept: 8.0e-2, line_search: true}
+# stall_accept 0.12 from increment 417 (eps11 = 6.83 %) on: there five band REVs had lost their
+# contact network (coordination 0.2 .. 2, diagnosis.txt) and |R|/ref stayed at 0.082 .. 0.084
+# at every step down to 1.5e-6 of the nominal one; increments 357-416 ran with 8e-2.
+newton: {strategy: full, residual_tolerance: 4.0e-2, max_iterations: 30, stall_iterations: 4, stall_accept: 0.12, line_search: true}
 # Path following (docs/couple.md) is off: with the lateral control (increments 21-100 of the
 # run in out-paper/) the increments after the peak were small in the top's displacement (the
 # specimen widened at an almost fixed top, tau went back 4 times by < 1e-4 relative), 0.016 %
