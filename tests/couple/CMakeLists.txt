@@ -102,6 +102,22 @@ add_test(NAME couple.cycling_policy
     echo \"cycling policy: completed to 1.2 %, $n increments accepted at the floor\"")
 set_tests_properties(couple.cycling_policy PROPERTIES TIMEOUT 300 PASS_REGULAR_EXPRESSION "completed to 1.2 %")
 
+# A run whose history.csv predates the accepted_at_floor column (simulated: killed inside its
+# 2nd checkpoint write, the column cut off) resumes with that file's 13 columns, and its rows
+# are the uninterrupted run's without the column (all but wall_s).
+add_test(NAME couple.resume_keeps_history_columns
+  COMMAND sh -c "set -u; d=${CMAKE_CURRENT_BINARY_DIR}/history-columns; rm -rf $d; mkdir -p $d; \
+    $<TARGET_FILE:femdem> run --scene ${data}/tiny.yaml --out $d/ref --quiet > /dev/null || exit 1; \
+    FEMDEM_TEST_KILL_IN_CHECKPOINT=2 $<TARGET_FILE:femdem> run --scene ${data}/tiny.yaml --out $d/old --quiet > /dev/null 2>&1 && { echo 'FAIL: not killed'; exit 1; }; \
+    cut -d, -f14 --complement $d/old/history.csv > $d/h.csv && mv $d/h.csv $d/old/history.csv; \
+    $<TARGET_FILE:femdem> run --resume $d/old --quiet > /dev/null 2>&1 || exit 1; \
+    [ \"$(awk -F, '{print NF}' $d/old/history.csv | sort -u)\" = 13 ] || { echo 'FAIL: mixed columns'; exit 1; }; \
+    [ $(wc -l < $d/old/history.csv) = 4 ] || { echo 'FAIL: rows'; exit 1; }; \
+    cut -d, -f10,14 --complement $d/ref/history.csv > $d/a.csv; cut -d, -f10 --complement $d/old/history.csv > $d/b.csv; \
+    cmp $d/a.csv $d/b.csv && echo 'resumed with the older columns'")
+set_tests_properties(couple.resume_keeps_history_columns PROPERTIES TIMEOUT 120 LABELS restart
+  PASS_REGULAR_EXPRESSION "resumed with the older columns")
+
 # Path following (docs/couple.md): arc length through the REVs' peak to the end of the loading,
 # every increment after the first path-controlled; killed inside the 6th checkpoint write and
 # resumed, the run ends with the uninterrupted history (all columns but wall_s).
