@@ -63,13 +63,15 @@ struct StopInIteration {};
 
 // The rows of a CSV output up to `increment` (a restart drops what came after its checkpoint,
 // and a half-written last row), rewritten atomically; then opened for appending.
-void reopen_csv(std::ofstream& out, const std::filesystem::path& path, int increment) {
+// Keeps the rows up to `increment` and opens the file for appending; returns its header line.
+std::string reopen_csv(std::ofstream& out, const std::filesystem::path& path, int increment) {
   std::ifstream in(path, std::ios::binary);
   if (!in) throw std::runtime_error(path.string() + ": missing (needed to continue the run)");
   const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   fem::write_text_atomically(path, fem::csv_rows_up_to(text, increment));
   out.open(path, std::ios::app);
   if (!out) throw std::runtime_error(path.string() + ": cannot append");
+  return text.substr(0, text.find('\n'));
 }
 }  // namespace
 
@@ -216,13 +218,8 @@ BiaxialSummary run_biaxial(const BiaxialScene& scene, const std::filesystem::pat
   // existed keeps that file's columns.
   bool floor_column = true;
   if (placement.write_outputs && resume) {
-    {
-      std::ifstream in(out_dir / "history.csv");
-      std::string header;
-      std::getline(in, header);
-      floor_column = header.find(",accepted_at_floor") != std::string::npos;
-    }
-    reopen_csv(history, out_dir / "history.csv", resume->solver.increments);
+    floor_column = reopen_csv(history, out_dir / "history.csv", resume->solver.increments)
+                       .find(",accepted_at_floor") != std::string::npos;
     reopen_csv(gauss, out_dir / "gauss.csv", resume->solver.increments);
     if (std::filesystem::exists(out_dir / "timing.csv")) {
       reopen_csv(timing, out_dir / "timing.csv", resume->solver.increments);

@@ -227,14 +227,21 @@ FileExchange::FileExchange(FileExchangeOptions options, std::string material,
   if (initial_states.empty()) throw std::invalid_argument("file exchange: no initial REV state");
   std::filesystem::remove_all(folder());
   std::filesystem::create_directories(folder());
-  for (std::size_t k = 0; k < initial_states.size(); ++k) {
+  for (std::size_t k = 0; k < initial_states.size(); ++k)
     dem::save_rev((folder() / ("initial-" + std::to_string(k) + ".h5")).string(),
                   initial_states[k]);
+  plan_from(initial_states);
+}
+
+void FileExchange::plan_from(const std::vector<dem::RevState>& states) {
+  converged_F_.clear();
+  time_step_.clear();
+  grains_.clear();
+  for (const dem::RevState& state : states) {
     // F in the FEM frame: F_rev = Q F Q^T.
-    converged_F_.push_back(law_.frame.transpose() * dem::deformation_gradient(initial_states[k]) *
-                           law_.frame);
-    time_step_.push_back(initial_states[k].time_step);
-    grains_.push_back(static_cast<double>(initial_states[k].size()));
+    converged_F_.push_back(law_.frame.transpose() * dem::deformation_gradient(state) * law_.frame);
+    time_step_.push_back(state.time_step);
+    grains_.push_back(static_cast<double>(state.size()));
   }
 }
 
@@ -328,14 +335,7 @@ void FileExchange::restored(const std::vector<dem::RevState>& converged) {
   initial_states_ = converged.size();
   base_ = -1;
   last_request_ = -1;
-  converged_F_.clear();
-  time_step_.clear();
-  grains_.clear();
-  for (const dem::RevState& state : converged) {
-    converged_F_.push_back(law_.frame.transpose() * dem::deformation_gradient(state) * law_.frame);
-    time_step_.push_back(state.time_step);
-    grains_.push_back(static_cast<double>(state.size()));
-  }
+  plan_from(converged);
 }
 
 void FileExchange::gather_states(std::vector<dem::RevState>& converged) {

@@ -58,6 +58,9 @@ class FileExchange final : public PointExchange {
   std::vector<fem::Mat2> converged_F_, last_F_;
   std::vector<double> time_step_, grains_;
   std::vector<double> planned_costs(std::span<const fem::Mat2> F_trial, bool tangent);
+  /// Sets converged_F_, time_step_ and grains_ from the states points start from (initial or
+  /// restored).
+  void plan_from(const std::vector<dem::RevState>& states);
 };
 
 /// The DEM steps an evaluation of a point will take, known before it runs: the drive
