@@ -1,7 +1,8 @@
 #!/bin/sh
 # Where the Gauss points run, and what it costs: the same short FEMxDEM scene in-process with 1
 # and N threads, over 1 and N MPI ranks, and file-based with 1, N and 2N femdem-rev parts
-# (launched by make -jN), and with one part of N threads. Checks that every variant gives the
+# (launched by make -jN), with one part of N threads, and with REV servers (one of N threads, N
+# of one thread). Checks that every variant gives the
 # in-process numbers exactly and writes OUT/scaling.csv (docs/benchmarks.md).
 #   bench/couple/scaling.sh [SCENE] [OUT] [N]
 set -eu
@@ -46,4 +47,12 @@ done
 run parts-1-threads-$n $n "$bin/femdem" run --scene "$scene" --out "$out/parts-1-threads-$n" --threads 1 \
   --exchange "$out/parts-1-threads-$n/exchange" --parts 1 \
   --launch "make -s --no-print-directory -f $root/workflows/cosim/parts.mk BIN=$bin REQUEST={request} PARTS=1 REV_THREADS=$n"
+# REV servers (femdem run --servers, docs/cosim.md): started once, they keep the REV states in
+# memory between requests; one server of N threads, and N servers of one thread.
+serve="$bin/femdem-rev --serve {exchange} --part"
+run servers-1-threads-$n $n "$bin/femdem" run --scene "$scene" --out "$out/servers-1-threads-$n" --threads 1 \
+  --exchange "$out/servers-1-threads-$n/exchange" --parts 1 --servers "$serve 0/1 --threads $n"
+run servers-$n $n "$bin/femdem" run --scene "$scene" --out "$out/servers-$n" --threads 1 \
+  --exchange "$out/servers-$n/exchange" --parts "$n" \
+  --servers "i=0; while [ \$i -lt {parts} ]; do $serve \$i/{parts} & i=\$((i + 1)); done; wait"
 echo "wrote $csv"

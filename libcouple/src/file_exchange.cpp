@@ -5,6 +5,10 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <fstream>
+#include <iterator>
+#include <map>
+#include <memory>
 #include <stdexcept>
 #include <thread>
 
@@ -19,14 +23,36 @@ namespace femdem::couple {
 namespace {
 const char* kRequestFormat = "femdem-exchange-request";
 const char* kResponseFormat = "femdem-exchange-response";
+const char* kGatherFormat = "femdem-exchange-gather";
+const char* kStatesFormat = "femdem-exchange-states";
+
+std::chrono::steady_clock::time_point wait_deadline(double seconds) {
+  return std::chrono::steady_clock::now() +
+         std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+             std::chrono::duration<double>(seconds));
+}
+
+// How long to sleep between two looks for a file after waiting `waited` for it: 1/200 of the
+// wait, within 1 .. 10 ms. An answer is then seen at most 0.5 % (or 1 ms) late, and a process
+// waiting through a long evaluation looks 100 times a second, not 1000: on a machine whose
+// cores all run the REVs, a waiting process that polls every millisecond takes time from them.
+constexpr auto kServerCheckPeriod = std::chrono::milliseconds(100);
+
+std::chrono::steady_clock::duration poll_interval(std::chrono::steady_clock::duration waited) {
+  return std::clamp<std::chrono::steady_clock::duration>(waited / 200, std::chrono::milliseconds(1),
+                                                         std::chrono::milliseconds(10));
+}
+
+std::string gather_name(long long gather) {
+  return "gather-" + std::to_string(gather) + ".h5";
+}
+std::string states_name(long long gather, int part, int parts) {
+  return "states-" + std::to_string(gather) + "-part-" + std::to_string(part) + "-of-" +
+         std::to_string(parts) + ".h5";
+}
 
 std::vector<double> flat(const fem::Mat2& m) {
   return {m(0, 0), m(0, 1), m(1, 0), m(1, 1)};
-}
-
-void replace_all(std::string& s, const std::string& key, const std::string& value) {
-  for (std::size_t at = s.find(key); at != std::string::npos; at = s.find(key, at + value.size()))
-    s.replace(at, key.size(), value);
 }
 
 // The law travels in the request, so that a REV tool needs no scene file.
@@ -85,6 +111,8 @@ struct Request {
   std::size_t n_points = 0;
   int parts = 1;
   std::size_t initial_states = 1;
+  bool servers = false;  // written for REV servers (serve_requests): the states stay in them
+  std::string session;   // with servers: the run's session (EXCHANGE/session)
   std::vector<std::uint64_t> offsets;
   RevLawOptions law;
   std::vector<double> F;  // n x 4
@@ -101,6 +129,8 @@ Request read_request(const std::filesystem::path& path, bool with_F) {
   q.n_points = static_cast<std::size_t>(bounded(r, "n_points", 0, 1e7, true));
   q.parts = static_cast<int>(bounded(r, "parts", 1, 1e6, true));
   q.initial_states = static_cast<std::size_t>(bounded(r, "initial_states", 1, 4096, true));
+  q.servers = r.attribute_or("servers", 0.0) != 0.0;
+  if (q.servers) q.session = r.string_attribute("session");
   q.offsets = r.uint64s("part_offsets", static_cast<std::size_t>(q.parts) + 1);
   if (q.offsets.front() != 0 || q.offsets.back() != q.n_points ||
       !std::is_sorted(q.offsets.begin(), q.offsets.end()))
@@ -115,47 +145,167 @@ Request read_request(const std::filesystem::path& path, bool with_F) {
   return q;
 }
 
-// Converged states of points [first, first + count) after request `base` of `folder`.
-std::vector<dem::RevState> base_states(const std::filesystem::path& folder, long long base,
-                                       std::size_t first, std::size_t count,
-                                       std::size_t initial_states) {
-  std::vector<dem::RevState> states;
-  states.reserve(count);
-  if (base < 0) {  // point q starts from initial-(q % k).h5, as in RevMaterial::initialize
-    std::vector<dem::RevState> initial;
-    for (std::size_t k = 0; k < std::min(initial_states, count); ++k) {
-      const std::size_t which = (first + k) % initial_states;
-      initial.push_back(
-          dem::load_rev((folder / ("initial-" + std::to_string(which) + ".h5")).string()));
-      initial.back().track_energy = false;  // as RevMaterial's converged states
+// The converged states of points [first, first + count) after request `base` of `folder`: the
+// initial REVs (base < 0: point q starts from initial-(q mod k).h5, as in
+// RevMaterial::initialize) or the serialized trial states in the base's responses (whatever
+// split the base had). `state(k)` decodes one point, so that a part's threads each decode the
+// points they evaluate: at the paper's size (508 states, 30 MB) decoding them all first took
+// 0.2 s of one thread per request (docs/benchmarks.md, "cost of the files").
+class BaseStates {
+ public:
+  BaseStates(const std::filesystem::path& folder, long long base, std::size_t first,
+             std::size_t count, std::size_t initial_states)
+      : first_(first), count_(count) {
+    if (base < 0) {
+      for (std::size_t k = 0; k < std::min(initial_states, count); ++k) {
+        const std::size_t which = (first + k) % initial_states;
+        initial_.push_back(
+            dem::load_rev((folder / ("initial-" + std::to_string(which) + ".h5")).string()));
+        initial_.back().track_energy = false;  // as RevMaterial's converged states
+      }
+      return;
     }
-    for (std::size_t k = 0; k < count; ++k) states.push_back(initial[k % initial.size()]);
-    return states;
+    const Request b = read_request(folder / request_name(base), false);
+    std::vector<PartFile> files;
+    for (int j = 0; j < b.parts; ++j)
+      files.push_back({folder / response_name(base, j, b.parts), kResponseFormat, b.offsets[j],
+                       b.offsets[j + 1]});
+    load(files, folder.string() + ": the responses to request " + std::to_string(base));
   }
-  const Request b = read_request(folder / request_name(base), false);
-  for (int j = 0; j < b.parts; ++j) {
-    const std::size_t lo = b.offsets[j], hi = b.offsets[j + 1];
-    if (hi <= first || lo >= first + count || hi == lo) continue;
-    const std::filesystem::path path = folder / response_name(base, j, b.parts);
-    const h5::Reader r(path, kResponseFormat, kExchangeFormatVersion);
-    const std::vector<std::uint64_t> offsets = r.uint64s("state_offsets", hi - lo + 1);
-    const std::vector<double> data = r.doubles("state_data", offsets.back(), 0);
-    for (std::size_t q = std::max(lo, first); q < std::min(hi, first + count); ++q) {
-      std::size_t o = offsets[q - lo];
-      states.push_back(read_state(data, o));
-      if (o != offsets[q - lo + 1])
-        throw std::runtime_error(path.string() + ": state of point " + std::to_string(q) +
-                                 " has the wrong length");
+
+  /// The states of the parts' files (the REV servers' answers to a gather, serve_requests).
+  struct PartFile {
+    std::filesystem::path path;
+    const char* format;
+    std::size_t lo, hi;  // the points of the file
+  };
+  BaseStates(const std::vector<PartFile>& files, std::size_t first, std::size_t count,
+             const std::string& what)
+      : first_(first), count_(count) {
+    load(files, what);
+  }
+
+  dem::RevState state(std::size_t k) const {
+    if (!initial_.empty()) return initial_[k % initial_.size()];
+    const Slice& slice = slices_[k];
+    std::size_t offset = slice.begin;
+    dem::RevState s = read_state(data_[slice.file], offset);
+    if (offset != slice.end)
+      throw std::runtime_error(files_[slice.file].string() + ": state of point " +
+                               std::to_string(first_ + k) + " has the wrong length");
+    s.track_energy = false;
+    return s;
+  }
+
+ private:
+  struct Slice {
+    std::size_t file, begin, end;  // the point's doubles [begin, end) in data_[file]
+  };
+  void load(const std::vector<PartFile>& files, const std::string& what) {
+    for (const PartFile& file : files) {
+      const std::size_t lo = file.lo, hi = file.hi;
+      if (hi <= first_ || lo >= first_ + count_ || hi == lo) continue;
+      const h5::Reader r(file.path, file.format, kExchangeFormatVersion);
+      const std::vector<std::uint64_t> offsets = r.uint64s("state_offsets", hi - lo + 1);
+      if (!std::is_sorted(offsets.begin(), offsets.end()))
+        throw std::runtime_error(file.path.string() + ": 'state_offsets' must not decrease");
+      files_.push_back(file.path);
+      data_.push_back(r.doubles("state_data", offsets.back(), 0));
+      for (std::size_t q = std::max(lo, first_); q < std::min(hi, first_ + count_); ++q)
+        slices_.push_back({files_.size() - 1, offsets[q - lo], offsets[q - lo + 1]});
+    }
+    if (slices_.size() != count_)
+      throw std::runtime_error(what + " do not cover points " + std::to_string(first_) + ".." +
+                               std::to_string(first_ + count_ - 1));
+  }
+  std::size_t first_, count_;
+  std::vector<dem::RevState> initial_;
+  std::vector<std::filesystem::path> files_;
+  std::vector<std::vector<double>> data_;
+  std::vector<Slice> slices_;
+};
+
+// Points [first, first + count) of a request evaluated on the pool from their converged states
+// (`converged(k)`: point first + k's): the results and the trial states.
+struct Evaluated {
+  std::vector<PointResult> results;
+  std::vector<dem::RevState> trials;
+};
+template <class Converged>
+Evaluated evaluate_range(const Request& request, std::size_t first, std::size_t count,
+                         ThreadPool& pool, const Converged& converged) {
+  Evaluated e;
+  e.results.resize(count);
+  e.trials.resize(count);
+  pool.parallel_for(count, [&](std::size_t k) {
+    const std::size_t q = first + k;
+    fem::Mat2 F;
+    F << request.F[4 * q], request.F[4 * q + 1], request.F[4 * q + 2], request.F[4 * q + 3];
+    e.results[k] = evaluate_rev_point(converged(k), F, request.tangent, request.law, &e.trials[k]);
+    e.trials[k].track_energy = false;  // as a converged state read back from a file
+  });
+  return e;
+}
+
+// States serialized side by side into one buffer sized first (one allocation, each thread
+// filling the slices of its points): the `state_offsets` and `state_data` datasets.
+void write_states(h5::Writer& w, const std::vector<dem::RevState>& states, ThreadPool& pool) {
+  std::vector<std::uint64_t> offsets(states.size() + 1, 0);
+  for (std::size_t k = 0; k < states.size(); ++k)
+    offsets[k + 1] = offsets[k] + serialized_state_size(states[k]);
+  std::unique_ptr<double[]> data(new double[offsets.back()]);  // no zero fill
+  pool.parallel_for(states.size(), [&](std::size_t k) {
+    write_state(states[k], std::span<double>(data.get() + offsets[k], offsets[k + 1] - offsets[k]));
+  });
+  w.uint64s("state_offsets", offsets);
+  w.doubles("state_data", std::span<const double>(data.get(), offsets.back()), offsets.back(), 0);
+}
+
+// The response of a part: the records of its points, and their trial states unless the REV
+// servers keep them (`trials` null: empty state datasets).
+std::uint64_t write_response(const std::filesystem::path& path, long long request, int part,
+                             int parts, std::size_t first, const Evaluated& e,
+                             const std::vector<dem::RevState>* trials, ThreadPool& pool,
+                             int& failure_count) {
+  const std::size_t count = e.results.size();
+  std::vector<double> records(count * kPointRecordSize);
+  std::string failures;
+  std::uint64_t dem_steps = 0;
+  for (std::size_t k = 0; k < count; ++k) {
+    pack_point_result(e.results[k],
+                      std::span<double>(records).subspan(k * kPointRecordSize, kPointRecordSize));
+    dem_steps += e.results[k].dem_steps;
+    if (!e.results[k].failure.empty()) {
+      ++failure_count;
+      if (failures.empty())
+        failures = "point " + std::to_string(first + k) + ": " + e.results[k].failure;
     }
   }
-  if (states.size() != count)
-    throw std::runtime_error(folder.string() + ": the responses to request " +
-                             std::to_string(base) + " do not cover points " +
-                             std::to_string(first) + ".." + std::to_string(first + count - 1));
-  for (auto& s : states) s.track_energy = false;
-  return states;
+  h5::Writer w(path, kResponseFormat, kExchangeFormatVersion);
+  w.attribute("request", static_cast<double>(request));
+  w.attribute("part", part);
+  w.attribute("parts", parts);
+  w.attribute("first", static_cast<double>(first));
+  w.attribute("count", static_cast<double>(count));
+  w.string_attribute("failures", failures);
+  w.doubles("records", records, count, kPointRecordSize);
+  if (trials) {
+    write_states(w, *trials, pool);
+  } else {
+    w.uint64s("state_offsets", std::vector<std::uint64_t>(count + 1, 0));
+    w.doubles("state_data", std::span<const double>(), 0, 0);
+  }
+  w.commit();
+  return dem_steps;
 }
 }  // namespace
+
+std::string substitute(std::string text, const std::string& key, const std::string& value) {
+  for (std::size_t at = text.find(key); at != std::string::npos;
+       at = text.find(key, at + value.size()))
+    text.replace(at, key.size(), value);
+  return text;
+}
 
 std::string request_name(long long request) {
   return "request-" + std::to_string(request) + ".h5";
@@ -251,9 +401,14 @@ void FileExchange::share(std::span<const fem::Mat2> F_trial, bool tangent,
   const long long id = next_request_++;
   // The split: equal planned cost per part (the DEM steps each point's trial F asks for, known
   // here before any REV runs), so that every part finishes at about the same time.
+  // With REV servers the split is fixed (equal counts): each server keeps its points' states.
   const std::vector<std::size_t> offsets =
-      balanced_ranges(n, options_.parts, planned_costs(F_trial, tangent));
+      options_.servers ? balanced_ranges(n, options_.parts, {})
+                       : balanced_ranges(n, options_.parts, planned_costs(F_trial, tangent));
   last_F_.assign(F_trial.begin(), F_trial.end());
+  // The servers start with the first request (the exchange folders exist by then), before any
+  // HDF5 file of it is open.
+  if (options_.servers) options_.servers->ensure_started();
   {
     const std::filesystem::path path = folder() / request_name(id);
     h5::Writer w(path, kRequestFormat, kExchangeFormatVersion);
@@ -264,6 +419,10 @@ void FileExchange::share(std::span<const fem::Mat2> F_trial, bool tangent,
     w.attribute("parts", options_.parts);
     w.string_attribute("material", material_);
     w.attribute("initial_states", static_cast<double>(initial_states_));
+    if (options_.servers) {
+      w.attribute("servers", 1.0);
+      w.string_attribute("session", options_.servers->session());
+    }
     write_law(w, law_);
     w.uint64s("part_offsets", std::vector<std::uint64_t>(offsets.begin(), offsets.end()));
     std::vector<double> F;
@@ -276,28 +435,22 @@ void FileExchange::share(std::span<const fem::Mat2> F_trial, bool tangent,
   last_request_ = id;
   if (!options_.launch.empty()) {
     std::string command = options_.launch;
-    replace_all(command, "{request}", (folder() / request_name(id)).string());
-    replace_all(command, "{parts}", std::to_string(options_.parts));
-    replace_all(command, "{exchange}", options_.directory.string());
-    replace_all(command, "{material}", material_);
+    command = substitute(command, "{request}", (folder() / request_name(id)).string());
+    command = substitute(command, "{parts}", std::to_string(options_.parts));
+    command = substitute(command, "{exchange}", options_.directory.string());
+    command = substitute(command, "{material}", material_);
     const int status = std::system(command.c_str());
     if (status != 0)
       throw std::runtime_error("file exchange: launch command failed (status " +
                                std::to_string(status) + "): " + command);
   }
   // Gather the parts (waiting for them when someone else runs the REV tools).
-  const auto deadline =
-      std::chrono::steady_clock::now() + std::chrono::duration<double>(options_.wait_seconds);
+  const auto deadline = wait_deadline(options_.wait_seconds);
   for (int part = 0; part < options_.parts; ++part) {
     const std::size_t first = offsets[part], count = offsets[part + 1] - first;
     if (count == 0) continue;
     const std::filesystem::path path = folder() / response_name(id, part, options_.parts);
-    while (!std::filesystem::exists(path)) {
-      if (std::chrono::steady_clock::now() > deadline)
-        throw std::runtime_error("file exchange: no " + path.string() + " after " +
-                                 std::to_string(options_.wait_seconds) + " s");
-      std::this_thread::sleep_for(std::chrono::milliseconds(20));
-    }
+    wait_for(path, part, deadline);
     const h5::Reader r(path, kResponseFormat, kExchangeFormatVersion);
     if (static_cast<long long>(r.attribute("request")) != id ||
         static_cast<std::size_t>(r.attribute("first")) != first)
@@ -327,7 +480,11 @@ void FileExchange::committed(std::vector<dem::RevState>&) {
 }
 
 void FileExchange::restored(const std::vector<dem::RevState>& converged) {
-  // Point q starts from initial-(q % k).h5 (base_states): with k = n, from its own file.
+  // Point q starts from initial-(q % k).h5 (base_states): with k = n, from its own file. REV
+  // servers read the initial files once: they must not be running yet.
+  if (options_.servers && options_.servers->started())
+    throw std::logic_error("file exchange: a restart after the REV servers started");
+  gathered_base_ = -2;
   for (const auto& entry : std::filesystem::directory_iterator(folder()))
     std::filesystem::remove(entry.path());
   for (std::size_t q = 0; q < converged.size(); ++q)
@@ -340,11 +497,85 @@ void FileExchange::restored(const std::vector<dem::RevState>& converged) {
 
 void FileExchange::gather_states(std::vector<dem::RevState>& converged) {
   if (base_ < 0) return;  // the initial states are the material's own
-  converged = base_states(folder(), base_, 0, converged.size(), initial_states_);
+  if (!options_.servers) {
+    const BaseStates base(folder(), base_, 0, converged.size(), initial_states_);
+    for (std::size_t q = 0; q < converged.size(); ++q) converged[q] = base.state(q);
+    return;
+  }
+  // The servers hold the states: ask for them (gather-G.h5), read their answers, remove both.
+  // A second gather of the same base (the checkpoint and the run's final outputs) is a copy.
+  if (gathered_base_ == base_ && gathered_.size() == converged.size()) {
+    converged = gathered_;
+    return;
+  }
+  const long long id = next_gather_++;
+  const std::vector<std::size_t> offsets = balanced_ranges(converged.size(), options_.parts, {});
+  const std::filesystem::path gather = folder() / gather_name(id);
+  {
+    h5::Writer w(gather, kGatherFormat, kExchangeFormatVersion);
+    w.attribute("gather", static_cast<double>(id));
+    w.attribute("base", static_cast<double>(base_));
+    w.attribute("parts", options_.parts);
+    w.string_attribute("session", options_.servers->session());
+    w.uint64s("part_offsets", std::vector<std::uint64_t>(offsets.begin(), offsets.end()));
+    w.commit();
+  }
+  const auto deadline = wait_deadline(options_.wait_seconds);
+  std::vector<BaseStates::PartFile> files;
+  for (int part = 0; part < options_.parts; ++part) {
+    if (offsets[part + 1] == offsets[part]) continue;
+    files.push_back({folder() / states_name(id, part, options_.parts), kStatesFormat, offsets[part],
+                     offsets[part + 1]});
+    wait_for(files.back().path, part, deadline);
+    const h5::Reader r(files.back().path, kStatesFormat, kExchangeFormatVersion);
+    if (static_cast<long long>(r.attribute("base")) != base_)
+      throw std::runtime_error(files.back().path.string() + ": the states of another request");
+  }
+  const BaseStates base(
+      files, 0, converged.size(),
+      folder().string() + ": the servers' states of request " + std::to_string(base_));
+  for (std::size_t q = 0; q < converged.size(); ++q) converged[q] = base.state(q);
+  gathered_ = converged;
+  gathered_base_ = base_;
+  std::filesystem::remove(gather);
+  for (const auto& file : files) std::filesystem::remove(file.path);
+}
+
+void FileExchange::wait_for(const std::filesystem::path& path, int part,
+                            std::chrono::steady_clock::time_point deadline) {
+  const auto started = std::chrono::steady_clock::now();
+  auto checked = started;
+  while (!std::filesystem::exists(path)) {
+    // The servers' health every 0.1 s (a directory scan and a waitpid).
+    if (options_.servers && std::chrono::steady_clock::now() - checked > kServerCheckPeriod) {
+      checked = std::chrono::steady_clock::now();
+      // Any server's error (this part's, or one started with the wrong part count) ends the run.
+      std::error_code ec;
+      for (const auto& entry : std::filesystem::directory_iterator(options_.directory, ec)) {
+        if (entry.path().filename().string().rfind("error-part-", 0) != 0) continue;
+        std::ifstream in(entry.path());
+        std::string message((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+        while (!message.empty() && message.back() == '\n') message.pop_back();
+        throw std::runtime_error("REV server failed (" + entry.path().string() + "): " + message +
+                                 " (waiting for part " + std::to_string(part) + " of " +
+                                 std::to_string(options_.parts) + ")");
+      }
+      options_.servers->check_running();
+    }
+    if (std::chrono::steady_clock::now() > deadline)
+      throw std::runtime_error("file exchange: no " + path.string() + " after " +
+                               std::to_string(options_.wait_seconds) + " s");
+    std::this_thread::sleep_for(poll_interval(std::chrono::steady_clock::now() - started));
+  }
 }
 
 PartReport evaluate_request_part(const std::filesystem::path& request_path, int part, int parts,
                                  int threads) {
+  using Clock = std::chrono::steady_clock;
+  const auto seconds_since = [](Clock::time_point t) {
+    return std::chrono::duration<double>(Clock::now() - t).count();
+  };
+  auto phase_start = Clock::now();
   const Request request = read_request(request_path, true);
   if (parts != request.parts)
     throw std::runtime_error(request_path.string() + ": the request is split in " +
@@ -354,50 +585,210 @@ PartReport evaluate_request_part(const std::filesystem::path& request_path, int 
   if (part < 0 || part >= parts)
     throw std::runtime_error("--part: index " + std::to_string(part) + " not in 0.." +
                              std::to_string(parts - 1));
+  if (request.servers)
+    throw std::runtime_error(request_path.string() +
+                             ": written for REV servers (femdem run --servers), whose memory "
+                             "holds the REV states: serve it with femdem-rev --serve");
   const std::filesystem::path folder = request_path.parent_path();
   PartReport report;
   report.first = request.offsets[part];
   report.count = request.offsets[part + 1] - report.first;
   report.response = folder / response_name(request.id, part, parts);
-  std::vector<dem::RevState> states =
-      base_states(folder, request.base, report.first, report.count, request.initial_states);
-  std::vector<PointResult> results(report.count);
+  const BaseStates base(folder, request.base, report.first, report.count, request.initial_states);
+  report.read_s = seconds_since(phase_start);
+  phase_start = Clock::now();
+  // Each task decodes its point's converged state, evaluates it, keeps the trial state.
   ThreadPool pool(threads);
-  pool.parallel_for(report.count, [&](std::size_t k) {
-    const std::size_t q = report.first + k;
-    fem::Mat2 F;
-    F << request.F[4 * q], request.F[4 * q + 1], request.F[4 * q + 2], request.F[4 * q + 3];
-    dem::RevState trial;
-    results[k] = evaluate_rev_point(states[k], F, request.tangent, request.law, &trial);
-    states[k] = std::move(trial);
-  });
-  std::vector<double> records(report.count * kPointRecordSize), state_data;
-  std::vector<std::uint64_t> state_offsets{0};
-  std::string failures;
-  for (std::size_t k = 0; k < report.count; ++k) {
-    pack_point_result(results[k],
-                      std::span<double>(records).subspan(k * kPointRecordSize, kPointRecordSize));
-    append_state(states[k], state_data);
-    state_offsets.push_back(state_data.size());
-    report.dem_steps += results[k].dem_steps;
-    if (!results[k].failure.empty()) {
-      ++report.failures;
-      if (failures.empty())
-        failures = "point " + std::to_string(report.first + k) + ": " + results[k].failure;
+  const Evaluated evaluated = evaluate_range(request, report.first, report.count, pool,
+                                             [&base](std::size_t k) { return base.state(k); });
+  report.evaluate_s = seconds_since(phase_start);
+  phase_start = Clock::now();
+  report.dem_steps = write_response(report.response, request.id, part, parts, report.first,
+                                    evaluated, &evaluated.trials, pool, report.failures);
+  report.write_s = seconds_since(phase_start);
+  return report;
+}
+
+}  // namespace femdem::couple
+
+namespace femdem::couple {
+
+namespace {
+// What a REV server keeps of one material (one folder of the exchange) between requests: the
+// converged states of its points (after request `base`; -1: the initial REVs) and the trial
+// states of the last request it answered (`trial`), which become the converged ones when a
+// request names it as its base (the FEM committed it).
+struct ServedMaterial {
+  long long next_request = 0, next_gather = 0;
+  long long base = -2, trial = -2;  // -2: none yet
+  std::size_t first = 0, count = 0;
+  std::vector<dem::RevState> converged, trials;
+};
+
+// A request or gather of another session: a later run took over the folder, this server ends.
+struct Superseded {};
+
+std::string read_session(const std::filesystem::path& directory) {
+  std::ifstream in(directory / "session");
+  std::string session;
+  std::getline(in, session);
+  return session;
+}
+
+// One request for a server: returns the DEM steps.
+std::uint64_t serve_request(const std::filesystem::path& path, const std::string& session,
+                            ServedMaterial& m, int part, int parts, ThreadPool& pool,
+                            ServeReport& report) {
+  using Clock = std::chrono::steady_clock;
+  auto start = Clock::now();
+  const auto lap = [&start] {
+    const auto now = Clock::now();
+    const double s = std::chrono::duration<double>(now - start).count();
+    start = now;
+    return s;
+  };
+  const Request request = read_request(path, true);
+  if (!request.servers)
+    throw std::runtime_error(path.string() +
+                             ": not written for REV servers (femdem run --servers): evaluate it "
+                             "with femdem-rev --request");
+  if (request.session != session) throw Superseded{};
+  if (request.parts != parts)
+    throw std::runtime_error(path.string() + ": the request is split in " +
+                             std::to_string(request.parts) + " parts, this server is part " +
+                             std::to_string(part) + "/" + std::to_string(parts));
+  const std::size_t first = request.offsets[part], count = request.offsets[part + 1] - first;
+  const bool same_points = first == m.first && count == m.count;
+  if (request.base == -1) {
+    // The initial REVs: written by the FEM before it started the servers, so read once.
+    if (m.base != -1 || !same_points) {
+      const BaseStates initial(path.parent_path(), -1, first, count, request.initial_states);
+      m.converged.resize(count);
+      for (std::size_t k = 0; k < count; ++k) m.converged[k] = initial.state(k);
+      m.base = -1;
     }
+  } else if (request.base == m.trial && same_points) {
+    m.converged = std::move(m.trials);
+    m.base = m.trial;
+  } else if (request.base != m.base || !same_points) {
+    throw std::runtime_error(path.string() + ": based on request " + std::to_string(request.base) +
+                             ", whose states this server does not hold (it holds requests " +
+                             std::to_string(m.base) + " and " + std::to_string(m.trial) +
+                             " for points " + std::to_string(m.first) + ".." +
+                             std::to_string(m.first + m.count) + ")");
   }
-  h5::Writer w(report.response, kResponseFormat, kExchangeFormatVersion);
-  w.attribute("request", static_cast<double>(request.id));
+  m.first = first;
+  m.count = count;
+  report.read_s += lap();
+  Evaluated evaluated =
+      evaluate_range(request, first, count, pool,
+                     [&m](std::size_t k) -> const dem::RevState& { return m.converged[k]; });
+  report.evaluate_s += lap();
+  int failures = 0;
+  const std::uint64_t steps =
+      write_response(path.parent_path() / response_name(request.id, part, parts), request.id, part,
+                     parts, first, evaluated, nullptr, pool, failures);
+  m.trials = std::move(evaluated.trials);
+  m.trial = request.id;
+  report.write_s += lap();
+  return steps;
+}
+
+// One gather: the states of the request the FEM names (its base) into states-G-part-I-of-K.h5.
+void serve_gather(const std::filesystem::path& path, const std::string& session, long long id,
+                  const ServedMaterial& m, int part, int parts, ThreadPool& pool) {
+  const h5::Reader r(path, kGatherFormat, kExchangeFormatVersion);
+  if (r.string_attribute("session") != session) throw Superseded{};
+  const long long base = static_cast<long long>(bounded(r, "base", 0, 1e15, true));
+  if (static_cast<int>(bounded(r, "parts", 1, 1e6, true)) != parts)
+    throw std::runtime_error(path.string() + ": not split in " + std::to_string(parts) + " parts");
+  const std::vector<std::uint64_t> offsets =
+      r.uint64s("part_offsets", static_cast<std::size_t>(parts) + 1);
+  if (offsets[part + 1] == offsets[part]) return;  // no points here: the FEM waits for none
+  const std::vector<dem::RevState>* states = base == m.trial  ? &m.trials
+                                             : base == m.base ? &m.converged
+                                                              : nullptr;
+  if (!states || offsets[part] != m.first || offsets[part + 1] - offsets[part] != m.count)
+    throw std::runtime_error(path.string() + ": asks for the states of request " +
+                             std::to_string(base) + " for points " + std::to_string(offsets[part]) +
+                             "..; this server holds requests " + std::to_string(m.base) + " and " +
+                             std::to_string(m.trial) + " for points " + std::to_string(m.first) +
+                             "..");
+  h5::Writer w(path.parent_path() / states_name(id, part, parts), kStatesFormat,
+               kExchangeFormatVersion);
+  w.attribute("gather", static_cast<double>(id));
+  w.attribute("base", static_cast<double>(base));
   w.attribute("part", part);
   w.attribute("parts", parts);
-  w.attribute("first", static_cast<double>(report.first));
-  w.attribute("count", static_cast<double>(report.count));
-  w.string_attribute("failures", failures);
-  w.doubles("records", records, report.count, kPointRecordSize);
-  w.uint64s("state_offsets", state_offsets);
-  w.doubles("state_data", state_data, state_data.size(), 0);
+  w.attribute("first", static_cast<double>(m.first));
+  w.attribute("count", static_cast<double>(m.count));
+  write_states(w, *states, pool);
   w.commit();
-  return report;
+}
+}  // namespace
+
+ServeReport serve_requests(const std::filesystem::path& directory, int part, int parts, int threads,
+                           double idle_exit_s) {
+  if (parts < 1 || part < 0 || part >= parts)
+    throw std::invalid_argument("serve_requests: part " + std::to_string(part) + " of " +
+                                std::to_string(parts));
+  ServeReport report;
+  ThreadPool pool(threads);
+  std::map<std::string, ServedMaterial> materials;
+  const std::filesystem::path error_file =
+      directory / ("error-part-" + std::to_string(part) + "-of-" + std::to_string(parts) + ".txt");
+  auto idle_since = std::chrono::steady_clock::now(), session_checked = idle_since;
+  const auto idle_for = [&idle_since] {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - idle_since).count();
+  };
+  // The session of the run that started this server (written before it started; a server
+  // started by hand may come first and waits).
+  std::string session;
+  while ((session = read_session(directory)).empty()) {
+    if (idle_for() > idle_exit_s) return report;
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  try {
+    for (;;) {
+      if (std::filesystem::exists(directory / "stop")) return report;
+      bool answered = false;
+      std::error_code ec;
+      for (const auto& entry : std::filesystem::directory_iterator(directory, ec)) {
+        if (!entry.is_directory()) continue;
+        const std::filesystem::path folder = entry.path();
+        ServedMaterial& m = materials[folder.filename().string()];
+        const std::filesystem::path gather = folder / gather_name(m.next_gather);
+        if (std::filesystem::exists(gather)) {
+          serve_gather(gather, session, m.next_gather++, m, part, parts, pool);
+          ++report.gathers;
+          answered = true;
+        }
+        const std::filesystem::path request = folder / request_name(m.next_request);
+        if (std::filesystem::exists(request)) {
+          report.dem_steps += serve_request(request, session, m, part, parts, pool, report);
+          ++m.next_request;
+          ++report.requests;
+          answered = true;
+        }
+      }
+      const auto now = std::chrono::steady_clock::now();
+      if (answered) {
+        idle_since = now;
+        continue;
+      }
+      if (idle_for() > idle_exit_s) return report;
+      if (now - session_checked > std::chrono::milliseconds(500)) {
+        if (read_session(directory) != session) return report;  // a later run's folder
+        session_checked = now;
+      }
+      std::this_thread::sleep_for(poll_interval(now - idle_since));
+    }
+  } catch (const Superseded&) {
+    return report;
+  } catch (const std::exception& e) {
+    std::ofstream(error_file) << e.what() << "\n";
+    throw;
+  }
 }
 
 }  // namespace femdem::couple

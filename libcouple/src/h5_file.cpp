@@ -145,7 +145,7 @@ void Writer::string_attribute(const char* name, const std::string& value) {
     throw error(temporary_, std::string("cannot write attribute ") + name);
 }
 
-void Writer::doubles(const char* name, const std::vector<double>& data, std::size_t rows,
+void Writer::doubles(const char* name, std::span<const double> data, std::size_t rows,
                      std::size_t columns) {
   const hsize_t dims[2] = {rows, columns};
   Handle space(H5Screate_simple(columns > 0 ? 2 : 1, dims, nullptr), H5Sclose);

@@ -5,6 +5,7 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -53,7 +54,7 @@ class Writer {
   ~Writer();
   void attribute(const char* name, double value);
   void string_attribute(const char* name, const std::string& value);
-  void doubles(const char* name, const std::vector<double>& data, std::size_t rows,
+  void doubles(const char* name, std::span<const double> data, std::size_t rows,
                std::size_t columns);
   void uint64s(const char* name, const std::vector<std::uint64_t>& data);
   void commit();

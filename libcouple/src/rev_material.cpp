@@ -120,16 +120,21 @@ dem::RevState weakened(const dem::RevState& state, double p_star, std::uint64_t 
 namespace {
 constexpr double kMagic = 20260607.0;  // format tag of a serialized RevState
 
-void put(std::vector<double>& out, const Eigen::Matrix2d& m) {
-  out.insert(out.end(), {m(0, 0), m(0, 1), m(1, 0), m(1, 1)});
+// Writes the serialized form of a state value by value through `sink(double)`: one definition of
+// the layout for appending to a vector, for measuring its length and for writing into a slice of
+// a preallocated buffer (the co-simulation's responses, filled by several threads).
+template <class Sink>
+void put(Sink& sink, const Eigen::Matrix2d& m) {
+  sink(m(0, 0)), sink(m(0, 1)), sink(m(1, 0)), sink(m(1, 1));
 }
-void put(std::vector<double>& out, const Eigen::Matrix2i& m) {
-  out.insert(out.end(), {double(m(0, 0)), double(m(0, 1)), double(m(1, 0)), double(m(1, 1))});
+template <class Sink>
+void put(Sink& sink, const Eigen::Matrix2i& m) {
+  sink(double(m(0, 0))), sink(double(m(0, 1))), sink(double(m(1, 0))), sink(double(m(1, 1)));
 }
-template <class V>
-void put_vec(std::vector<double>& out, const V& v) {
-  out.push_back(static_cast<double>(v.size()));
-  for (auto x : v) out.push_back(static_cast<double>(x));
+template <class Sink, class V>
+void put_vec(Sink& sink, const V& v) {
+  sink(static_cast<double>(v.size()));
+  for (auto x : v) sink(static_cast<double>(x));
 }
 
 // Reads what append_state wrote. The data may come from a file (co-simulation responses), so
@@ -178,8 +183,10 @@ struct Reader {
 };
 }  // namespace
 
-void append_state(const dem::RevState& s, std::vector<double>& out) {
-  out.push_back(kMagic);
+namespace {
+template <class Sink>
+void serialize_state(const dem::RevState& s, Sink& out) {
+  out(kMagic);
   put_vec(out, s.radius);
   put_vec(out, s.sx);
   put_vec(out, s.sy);
@@ -198,15 +205,40 @@ void append_state(const dem::RevState& s, std::vector<double>& out) {
   put_vec(out, s.build_sy);
   put(out, s.build_h);
   const dem::ContactMaterial& m = s.material;
-  out.insert(out.end(), {m.normal_stiffness, m.tangential_stiffness, m.friction, m.cohesion_force,
-                         m.damping_ratio, s.time_step, s.skin, s.time, double(s.steps),
-                         double(s.list_builds), double(s.remaps), double(s.cemented_at_reference),
-                         double(s.broken_by_sliding), double(s.broken_by_opening)});
+  for (double x :
+       {m.normal_stiffness, m.tangential_stiffness, m.friction, m.cohesion_force, m.damping_ratio,
+        s.time_step, s.skin, s.time, double(s.steps), double(s.list_builds), double(s.remaps),
+        double(s.cemented_at_reference), double(s.broken_by_sliding), double(s.broken_by_opening)})
+    out(x);
   const dem::EnergyLedger& e = s.energy;
-  out.insert(out.end(), {e.work_on_cell, e.friction_dissipated, e.damping_dissipated,
-                         e.breakage_released, e.initial_kinetic, e.initial_potential});
-  out.insert(out.end(),
-             {s.controller.integral(0), s.controller.integral(1), s.controller.integral(2)});
+  for (double x : {e.work_on_cell, e.friction_dissipated, e.damping_dissipated, e.breakage_released,
+                   e.initial_kinetic, e.initial_potential})
+    out(x);
+  for (int i = 0; i < 3; ++i) out(s.controller.integral(i));
+}
+}  // namespace
+
+void append_state(const dem::RevState& s, std::vector<double>& out) {
+  out.reserve(out.size() + serialized_state_size(s));
+  auto sink = [&out](double x) { out.push_back(x); };
+  serialize_state(s, sink);
+}
+
+std::size_t serialized_state_size(const dem::RevState& s) {
+  std::size_t n = 0;
+  auto sink = [&n](double) { ++n; };
+  serialize_state(s, sink);
+  return n;
+}
+
+void write_state(const dem::RevState& s, std::span<double> out) {
+  std::size_t n = 0;
+  auto sink = [&](double x) {
+    if (n >= out.size()) throw std::logic_error("write_state: the slice is too short");
+    out[n++] = x;
+  };
+  serialize_state(s, sink);
+  if (n != out.size()) throw std::logic_error("write_state: the slice is too long");
 }
 
 dem::RevState read_state(std::span<const double> data, std::size_t& offset) {

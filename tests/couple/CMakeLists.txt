@@ -43,6 +43,32 @@ set_tests_properties(couple.cosim_part_mismatch PROPERTIES
   DEPENDS couple.cosim_files_equal_in_process
   PASS_REGULAR_EXPRESSION "request-[0-9]+.h5: the request is split in 3 parts, not 5")
 
+# REV servers (femdem run --servers, docs/cosim.md): three femdem-rev --serve processes keep the
+# REV states in memory; distinct REVs (rev.seeds), so each server must start its points from
+# their own initial REVs. Same numbers as in-process, byte for byte.
+add_test(NAME couple.cosim_servers_equal_in_process
+  COMMAND make -s -C ${PROJECT_SOURCE_DIR}/workflows/cosim clean check BUILD=${PROJECT_BINARY_DIR}
+          SCENE=${data}/tiny_seeds.yaml OUT=${CMAKE_CURRENT_BINARY_DIR}/cosim-servers PARTS=3
+          SERVERS=1)
+set_tests_properties(couple.cosim_servers_equal_in_process PROPERTIES TIMEOUT 600
+  PASS_REGULAR_EXPRESSION "agree exactly")
+# A request written for servers holds no states in its responses: the one-shot tool refuses it.
+add_test(NAME couple.cosim_servers_request_refused
+  COMMAND sh -c "$<TARGET_FILE:femdem-rev> --request ${CMAKE_CURRENT_BINARY_DIR}/cosim-servers/exchange/domain/request-*.h5 --part 0/3")
+set_tests_properties(couple.cosim_servers_request_refused PROPERTIES
+  DEPENDS couple.cosim_servers_equal_in_process
+  PASS_REGULAR_EXPRESSION "written for REV servers .*femdem-rev --serve")
+# A server started with the wrong part count writes its error, which ends the run with it (not
+# a wait of a day); a servers command that ends early ends the run too.
+add_test(NAME couple.cosim_servers_wrong_part
+  COMMAND sh -c "rm -rf ${CMAKE_CURRENT_BINARY_DIR}/servers-wrong && $<TARGET_FILE:femdem> run --scene ${data}/tiny.yaml --out ${CMAKE_CURRENT_BINARY_DIR}/servers-wrong --exchange ${CMAKE_CURRENT_BINARY_DIR}/servers-wrong/exchange --parts 2 --wait-s 120 --servers '$<TARGET_FILE:femdem-rev> --serve {exchange} --part 0/3 & $<TARGET_FILE:femdem-rev> --serve {exchange} --part 1/{parts} & wait'")
+set_tests_properties(couple.cosim_servers_wrong_part PROPERTIES TIMEOUT 300
+  PASS_REGULAR_EXPRESSION "REV server failed .*error-part-0-of-3.txt.*split in 2 parts, this server is part 0/3")
+add_test(NAME couple.cosim_servers_command_ends
+  COMMAND sh -c "rm -rf ${CMAKE_CURRENT_BINARY_DIR}/servers-ends && $<TARGET_FILE:femdem> run --scene ${data}/tiny.yaml --out ${CMAKE_CURRENT_BINARY_DIR}/servers-ends --exchange ${CMAKE_CURRENT_BINARY_DIR}/servers-ends/exchange --wait-s 120 --servers 'exit 3'")
+set_tests_properties(couple.cosim_servers_command_ends PROPERTIES TIMEOUT 300
+  PASS_REGULAR_EXPRESSION "REV servers: the command ended \\(exit status 3\\)")
+
 # MPI (docs/cosim.md): the tiny scene on 1 rank (in-process) and on 2 ranks gives the same
 # history.csv (all columns but wall_s) and gauss.csv byte for byte.
 if(TARGET femdem::couple_mpi)
@@ -61,6 +87,13 @@ add_test(NAME couple.bench_points_smoke
 # (Label workflow: it runs mpirun, which the sanitizer tier leaves out, as it does the mpi tests.)
 set_tests_properties(couple.bench_points_smoke PROPERTIES TIMEOUT 300 LABELS workflow
   PASS_REGULAR_EXPRESSION "every variant gives the 1-thread numbers")
+# The REV-server benchmark (bench/couple/servers.sh) on the tiny scene, one round: it runs and
+# every variant gives the in-process numbers.
+add_test(NAME couple.bench_servers_smoke
+  COMMAND env BIN=$<TARGET_FILE_DIR:femdem> sh ${PROJECT_SOURCE_DIR}/bench/couple/servers.sh
+          ${data}/tiny.yaml ${CMAKE_CURRENT_BINARY_DIR}/bench-servers 2 1)
+set_tests_properties(couple.bench_servers_smoke PROPERTIES TIMEOUT 300 LABELS workflow
+  PASS_REGULAR_EXPRESSION "every variant gives the in-process numbers exactly")
 # The same with the condensed tangent: the request carries the tangent kind to femdem-rev. Its
 # two parts run one after the other, each on 2 threads (REV_THREADS: femdem-rev --threads).
 add_test(NAME couple.cosim_condensed_files_equal_in_process

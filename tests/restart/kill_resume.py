@@ -12,7 +12,9 @@ final REV files):
   sigterm   SIGTERM: exit status 143, a message naming --resume, then resumed;
   make      the file-based co-simulation workflow (workflows/cosim, femdem-rev parts run by make)
             on the smaller scene kill_cosim.yaml next to SCENE, killed with its whole process
-            group, then `make` again; compared with that scene's in-process run.
+            group, then `make` again; compared with that scene's in-process run;
+  servers   the same with REV servers (SERVERS=1: femdem-rev --serve keeps the states), whose
+            processes outlive the kill and must end when the re-run takes over the folder.
 After every kill the outputs must be readable: complete CSV rows, an XDMF file whose every
 reference opens, a manifest naming a checkpoint that opens.
 
@@ -206,15 +208,19 @@ def scenario_sigterm(reference, rng):
     compare(run, reference, "sigterm")
 
 
-def scenario_make(rng):
+def scenario_make(rng, servers=False):
+    label = "servers" if servers else "make"
     scene = os.path.join(os.path.dirname(SCENE), "kill_cosim.yaml")
     reference = os.path.join(WORK, "make-reference")
-    shutil.rmtree(reference, ignore_errors=True)
-    result = run_to_end(["--scene", scene, "--out", reference])
-    check(result.returncode == 0, f"make: the in-process run failed: {result.stderr}")
-    out = os.path.join(WORK, "make-run")
+    if not os.path.exists(os.path.join(reference, "gauss.csv")):
+        shutil.rmtree(reference, ignore_errors=True)
+        result = run_to_end(["--scene", scene, "--out", reference])
+        check(result.returncode == 0, f"{label}: the in-process run failed: {result.stderr}")
+    out = os.path.join(WORK, label + "-run")
     make = ["make", "-s", "-C", os.path.join(ROOT, "workflows", "cosim"), "quick",
             f"BUILD={os.path.dirname(BIN)}", f"SCENE={scene}", f"OUT={out}", "PARTS=2", "JOBS=2"]
+    if servers:
+        make.append("SERVERS=1")
     subprocess.run(make[:4] + ["clean"] + make[5:], check=True)
     process = start(make, group=True)
     # Killed a random moment after its first checkpoint (the file-based run's speed depends on
@@ -226,15 +232,30 @@ def scenario_make(rng):
     delay = rng.uniform(0.0, 0.3)
     try:
         process.wait(timeout=delay)
-        check(False, "make: the workflow finished before it could be killed")
+        check(False, f"{label}: the workflow finished before it could be killed")
     except subprocess.TimeoutExpired:
+        # (The REV servers run in their own process group: they survive this, as they would a
+        # killed batch job on other machines, and must end when the re-run takes the folder.)
         os.killpg(process.pid, signal.SIGKILL)
         process.wait()
     increment = readable(out)
-    print(f"  make: killed after {time.time() - t0:.2f} s, latest checkpoint: increment {increment}")
+    print(f"  {label}: killed after {time.time() - t0:.2f} s, "
+          f"latest checkpoint: increment {increment}")
     result = subprocess.run(make, capture_output=True, text=True, timeout=600)
-    check(result.returncode == 0, f"make: the re-run failed: {result.stderr}")
-    compare(out, reference, "make", cosim=True)
+    check(result.returncode == 0, f"{label}: the re-run failed: {result.stderr}")
+    compare(out, reference, label, cosim=True)
+    if servers:
+        time.sleep(1.0)  # the killed run's servers look at the session every 0.5 s when idle
+        left = []
+        for pid in filter(str.isdigit, os.listdir("/proc")):
+            try:
+                with open(f"/proc/{pid}/cmdline", "rb") as f:
+                    words = f.read().split(b"\0")
+            except OSError:
+                continue
+            if b"--serve" in words and any(w.startswith(out.encode()) for w in words):
+                left.append(pid)
+        check(not left, f"servers: REV servers of the killed run still running: {left}")
 
 
 def main():
@@ -256,6 +277,7 @@ def main():
         "manifest": lambda: scenario_hook(reference, "manifest"),
         "sigterm": lambda: scenario_sigterm(reference, rng),
         "make": lambda: scenario_make(rng),
+        "servers": lambda: scenario_make(rng, servers=True),
     }
     for name, scenario in scenarios.items():
         if ONLY and name not in ONLY:

@@ -97,6 +97,11 @@ int main(int argc, char** argv) {
   args.option("--launch", "command",
               "co-simulation: shell command run after each request ({request}, {parts}, "
               "{exchange}, {material} substituted); without it, wait for the responses");
+  args.option("--servers", "command",
+              "co-simulation with REV servers: shell command started once, in the background "
+              "({exchange}, {parts} substituted), that runs `femdem-rev --serve {exchange} --part "
+              "i/{parts}` for every part; the servers keep the REV states in memory (an "
+              "alternative to --launch, docs/cosim.md)");
   args.option("--wait-s", "seconds", "co-simulation: how long to wait for the responses", "86400");
   args.flag("--print-default-scene", "print the embedded default scene and exit");
   args.logging_options();
@@ -190,10 +195,16 @@ int main(int argc, char** argv) {
       const long long parts = args.integer("--parts");
       if (parts < 1 || parts > 100000) args.usage_error("--parts must be in 1..100000");
       files->parts = static_cast<int>(parts);
+      if (args.has("--launch") && args.has("--servers"))
+        args.usage_error("--launch and --servers are alternatives: use one");
       if (args.has("--launch")) files->launch = args.get("--launch");
+      if (args.has("--servers"))
+        files->servers = std::make_shared<femdem::couple::RevServers>(
+            args.get("--servers"), files->directory, files->parts);
       files->wait_seconds = args.number("--wait-s");
-    } else if (args.has("--launch")) {
-      args.usage_error("--launch needs --exchange");
+    } else if (args.has("--launch") || args.has("--servers")) {
+      args.usage_error(std::string(args.has("--launch") ? "--launch" : "--servers") +
+                       " needs --exchange");
     }
     femdem::couple::Placement placement;
     placement.files = files ? &*files : nullptr;

@@ -1,6 +1,8 @@
 // femdem-rev: the REV tool of the file-based co-simulation (docs/cosim.md). Evaluates one part
 // of a request file written by `femdem run --exchange` and writes its response file next to it.
-// Runs anywhere the files are visible: by make -j, a shell loop or a scheduler's job array.
+// Runs anywhere the files are visible: by make -j, a shell loop or a scheduler's job array. With
+// --serve it is a REV server instead: started once per part, it answers every request of the
+// run and keeps the REV states in memory between them.
 #include <chrono>
 #include <cstdio>
 #include <iostream>
@@ -15,8 +17,18 @@ int main(int argc, char** argv) {
       "femdem-rev",
       "Evaluates the Gauss-point REVs of part I of K of a co-simulation request file\n"
       "(EXCHANGE/MATERIAL/request-N.h5) and writes EXCHANGE/MATERIAL/response-N-part-I-of-K.h5\n"
-      "(atomically). The converged REV states come from the files of the request's base.");
+      "(atomically). The converged REV states come from the files of the request's base.\n"
+      "With --serve, stays up instead and answers every request of part I/K of a\n"
+      "`femdem run --servers` run, keeping the REV states in memory (docs/cosim.md).");
   args.option("--request", "file.h5", "request file written by femdem run --exchange");
+  args.option("--serve", "exchange",
+              "stay up and answer the requests of part I/K in every material folder of this "
+              "exchange folder (femdem run --servers), keeping the REV states in memory, until "
+              "EXCHANGE/stop appears");
+  args.option("--idle-exit-s", "seconds",
+              "with --serve: exit after this long without a request (a FEM process that was "
+              "killed writes no stop file)",
+              "3600");
   args.option("--part", "I/K", "which part (0-based I) of K; K must match the request", "0/1");
   args.option("--threads", "N", "threads for this part's points (0: all cores)", "1");
   args.parse(argc, argv);
@@ -27,16 +39,34 @@ int main(int argc, char** argv) {
     args.usage_error("--part expects I/K with 0 <= I < K, got '" + args.get("--part") + "'");
   const long long threads = args.integer("--threads");
   if (threads < 0 || threads > 1024) args.usage_error("--threads must be in 0..1024");
+  if (args.has("--serve") == args.has("--request"))
+    args.usage_error("give either --request FILE or --serve EXCHANGE");
   try {
     const auto start = std::chrono::steady_clock::now();
+    if (args.has("--serve")) {
+      const double idle = args.number("--idle-exit-s");
+      if (!(idle > 0)) args.usage_error("--idle-exit-s must be > 0");
+      const femdem::couple::ServeReport report = femdem::couple::serve_requests(
+          args.get("--serve"), part, parts, static_cast<int>(threads), idle);
+      const double wall =
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+      std::printf(
+          "server %d/%d: %lld requests, %lld gathers, %llu DEM steps, %.2f s (read %.3f, "
+          "evaluate %.3f, write %.3f)\n",
+          part, parts, report.requests, report.gathers, (unsigned long long)report.dem_steps, wall,
+          report.read_s, report.evaluate_s, report.write_s);
+      return 0;
+    }
     const femdem::couple::PartReport report = femdem::couple::evaluate_request_part(
         args.required("--request"), part, parts, static_cast<int>(threads));
     const double wall =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    std::printf("part %d/%d: points %zu..%zu, %llu DEM steps, %d failed, %.2f s -> %s\n", part,
-                parts, report.first, report.first + report.count - (report.count ? 1 : 0),
-                (unsigned long long)report.dem_steps, report.failures, wall,
-                report.response.string().c_str());
+    std::printf(
+        "part %d/%d: points %zu..%zu, %llu DEM steps, %d failed, %.2f s (read %.3f, evaluate "
+        "%.3f, write %.3f) -> %s\n",
+        part, parts, report.first, report.first + report.count - (report.count ? 1 : 0),
+        (unsigned long long)report.dem_steps, report.failures, wall, report.read_s,
+        report.evaluate_s, report.write_s, report.response.string().c_str());
   } catch (const std::exception& e) {
     std::cerr << "femdem-rev: " << e.what() << "\n";
     return 1;

@@ -7,6 +7,9 @@
 #   make check            quick, then the same scene in-process, and compare the numbers
 #   PARTS=1 JOBS=1 REV_THREADS=2   one femdem-rev per request on 2 threads (one machine: the
 #                         thread pool balances the points; docs/benchmarks.md)
+#   SERVERS=1             REV servers instead: PARTS femdem-rev --serve processes started once,
+#                         keeping the REV states in memory between requests (docs/cosim.md); on
+#                         a cluster, replace SERVE by a command that starts them on other machines
 BUILD ?= ../../build
 BIN := $(abspath $(BUILD))/bin
 SCENE ?= ../paper-biaxial/quick.yaml
@@ -15,6 +18,13 @@ JOBS ?= 2
 REV_THREADS ?= 1
 OUT ?= out-quick
 LAUNCH ?= $(MAKE) -s --no-print-directory -f $(CURDIR)/parts.mk BIN=$(BIN) REQUEST={request} PARTS={parts} REV_THREADS=$(REV_THREADS) -j$(JOBS)
+SERVERS ?= 0
+SERVE ?= i=0; while [ $$i -lt {parts} ]; do $(BIN)/femdem-rev --serve {exchange} --part $$i/{parts} --threads $(REV_THREADS) & i=$$((i + 1)); done; wait
+ifeq ($(SERVERS),1)
+DRIVE := --servers '$(SERVE)'
+else
+DRIVE := --launch '$(LAUNCH)'
+endif
 
 .PHONY: quick check clean
 quick: $(OUT)/done
@@ -28,7 +38,7 @@ $(OUT)/done: $(SCENE) $(BIN)/femdem $(BIN)/femdem-rev parts.mk
 	if grep -qs '^complete = false' $(OUT)/checkpoints/manifest.txt; then \
 	  echo "resuming $(OUT) from its latest checkpoint"; resume="--resume $(OUT)"; fi; \
 	$(BIN)/femdem run --scene $(SCENE) --out $(OUT) $$resume --exchange $(OUT)/exchange \
-	  --parts $(PARTS) --threads 1 --launch '$(LAUNCH)' >> $(OUT).log
+	  --parts $(PARTS) --threads 1 $(DRIVE) >> $(OUT).log
 	@tail -5 $(OUT).log
 	@touch $@
 

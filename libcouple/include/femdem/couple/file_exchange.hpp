@@ -5,9 +5,13 @@
 // waits) or waits for someone else to, and gathers the response files written by the REV tool
 // `femdem-rev --request FILE --part i/k`, one per part. REV states travel in the response files:
 // the converged state of a point is its trial state in the response to the last committed
-// request (the base), so a REV tool needs nothing but the files.
+// request (the base), so a REV tool needs nothing but the files. With REV servers
+// (`femdem-rev --serve`, started once by RevServers) the states stay in the servers' memory
+// instead and travel only when gathered (checkpoints): the fast mode on one machine.
+#include <chrono>
 #include <cstdint>
 #include <filesystem>
+#include <memory>
 #include <span>
 #include <string>
 #include <vector>
@@ -19,6 +23,8 @@ namespace femdem::couple {
 
 inline constexpr int kExchangeFormatVersion = 1;
 
+class RevServers;
+
 struct FileExchangeOptions {
   std::filesystem::path directory;  ///< exchange folder (one subfolder per material)
   int parts = 1;                    ///< REV tool invocations per evaluation
@@ -26,7 +32,55 @@ struct FileExchangeOptions {
   /// {exchange} (the folder) and {material} are substituted. Empty: only wait for the parts.
   std::string launch;
   double wait_seconds = 86400.0;  ///< how long to wait for the responses after the launch
+  /// Long-lived REV tools (`femdem run --servers`): started by the first request, they keep the
+  /// REV states in memory; requests then split the points into fixed equal parts and responses
+  /// carry no states. Null: one `femdem-rev --request` per part and request (`launch`).
+  std::shared_ptr<RevServers> servers;
 };
+
+/// The REV servers of a run (docs/cosim.md, "REV servers"): a shell command, started once in
+/// the background with {exchange} and {parts} substituted, that runs `femdem-rev --serve
+/// {exchange} --part i/{parts}` for every part (on this machine or others that see the folder)
+/// and returns when they have. Destroying it writes EXCHANGE/stop, which ends the servers, and
+/// waits for the command.
+class RevServers {
+ public:
+  RevServers(std::string command, std::filesystem::path directory, int parts);
+  ~RevServers();
+  RevServers(const RevServers&) = delete;
+  RevServers& operator=(const RevServers&) = delete;
+  /// Starts the command the first time (after the exchange folders exist: the FileExchanges
+  /// clear theirs when they are made).
+  void ensure_started();
+  bool started() const { return pid_ > 0; }
+  /// The token written to EXCHANGE/session at the start and into every request and gather.
+  const std::string& session() const { return session_; }
+  /// Throws if the command has ended (a server that failed, or a wrong command): the run would
+  /// otherwise wait for answers that never come.
+  void check_running();
+
+ private:
+  std::string command_, session_;
+  std::filesystem::path directory_;
+  int pid_ = -1;
+  bool ended_ = false;
+  int status_ = 0;
+};
+
+/// `femdem-rev --serve DIRECTORY --part I/K`: answers, for part I of every material folder of
+/// DIRECTORY, the requests written for servers (request-N.h5, in order) and the gathers of the
+/// converged states (gather-G.h5, answered with states-G-part-I-of-K.h5), keeping its points'
+/// converged and last trial REV states in memory, for the session named in DIRECTORY/session.
+/// Returns when DIRECTORY/stop appears, when DIRECTORY/session names another session (a later
+/// run in the same folder), or after `idle_exit_s` seconds without a file to answer; an error is
+/// written to DIRECTORY/error-part-I-of-K.txt (the FEM process reports it) and rethrown.
+struct ServeReport {
+  long long requests = 0, gathers = 0;
+  std::uint64_t dem_steps = 0;
+  double read_s = 0, evaluate_s = 0, write_s = 0;
+};
+ServeReport serve_requests(const std::filesystem::path& directory, int part, int parts, int threads,
+                           double idle_exit_s);
 
 class FileExchange final : public PointExchange {
  public:
@@ -50,7 +104,10 @@ class FileExchange final : public PointExchange {
   FileExchangeOptions options_;
   std::string material_;
   RevLawOptions law_;
-  long long next_request_ = 0, last_request_ = -1, base_ = -1;
+  long long next_request_ = 0, last_request_ = -1, base_ = -1, next_gather_ = 0;
+  /// With servers: the states of the last gather and the request they belong to.
+  long long gathered_base_ = -2;
+  std::vector<dem::RevState> gathered_;
   std::size_t initial_states_ = 1;
   /// For the split of a request into parts (planned_cost): each point's converged F (FEM
   /// frame), the F of the last request (converged at its commit), and its REV's time step and
@@ -61,6 +118,10 @@ class FileExchange final : public PointExchange {
   /// Sets converged_F_, time_step_ and grains_ from the states points start from (initial or
   /// restored).
   void plan_from(const std::vector<dem::RevState>& states);
+  /// Waits for `path`, checking that the servers (if any) still run and have reported no error
+  /// for `part`.
+  void wait_for(const std::filesystem::path& path, int part,
+                std::chrono::steady_clock::time_point deadline);
 };
 
 /// The DEM steps an evaluation of a point will take, known before it runs: the drive
@@ -83,6 +144,9 @@ struct PartReport {
   std::size_t first = 0, count = 0;
   std::uint64_t dem_steps = 0;
   int failures = 0;
+  // Wall seconds of the three phases: reading the request and the converged states, evaluating
+  // the points, packing and writing the response (docs/benchmarks.md, "cost of the files").
+  double read_s = 0, evaluate_s = 0, write_s = 0;
 };
 PartReport evaluate_request_part(const std::filesystem::path& request, int part, int parts,
                                  int threads);
@@ -90,5 +154,7 @@ PartReport evaluate_request_part(const std::filesystem::path& request, int part,
 /// Name of the response file of part `part` of `parts` to request number `request`.
 std::string response_name(long long request, int part, int parts);
 std::string request_name(long long request);
+/// `text` with every `key` replaced by `value` (the {request}, {parts}, ... of the commands).
+std::string substitute(std::string text, const std::string& key, const std::string& value);
 
 }  // namespace femdem::couple

@@ -121,6 +121,10 @@ dem::RevState weakened(const dem::RevState& state, double p_star, std::uint64_t 
 
 /// Flat serialization of a RevState into doubles (save_state/load_state of the material).
 void append_state(const dem::RevState& state, std::vector<double>& out);
+/// The number of doubles append_state writes for `state`, and the same values written into a
+/// slice of exactly that length (several threads fill one buffer: the co-simulation's responses).
+std::size_t serialized_state_size(const dem::RevState& state);
+void write_state(const dem::RevState& state, std::span<double> out);
 dem::RevState read_state(std::span<const double> data, std::size_t& offset);
 
 /// One REV per Gauss point. Initial states: one REV for every point, or a list of seeds (point q
