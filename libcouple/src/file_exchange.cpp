@@ -1,3 +1,7 @@
+// The file-based co-simulation protocol, both ends (docs/cosim.md): the FEM side (FileExchange),
+// the one-shot REV tool's part of a request (evaluate_request_part) and the REV servers' loop
+// (serve_requests), which share the request reader, the states' decoding and the response
+// writer below.
 #include "femdem/couple/file_exchange.hpp"
 
 #include <algorithm>
@@ -569,6 +573,8 @@ void FileExchange::wait_for(const std::filesystem::path& path, int part,
   }
 }
 
+// ---- the one-shot REV tool's side (femdem-rev --request) ----
+
 PartReport evaluate_request_part(const std::filesystem::path& request_path, int part, int parts,
                                  int threads) {
   using Clock = std::chrono::steady_clock;
@@ -609,9 +615,7 @@ PartReport evaluate_request_part(const std::filesystem::path& request_path, int 
   return report;
 }
 
-}  // namespace femdem::couple
-
-namespace femdem::couple {
+// ---- the REV servers' side (femdem-rev --serve; RevServers in rev_servers.cpp starts them) ----
 
 namespace {
 // What a REV server keeps of one material (one folder of the exchange) between requests: the
