@@ -219,7 +219,8 @@ void serialize_state(const dem::RevState& s, Sink& out) {
 }  // namespace
 
 void append_state(const dem::RevState& s, std::vector<double>& out) {
-  out.reserve(out.size() + serialized_state_size(s));
+  // No reserve here: callers append hundreds of states to one vector (save_state, MPI), and an
+  // exact reserve per state would reallocate and copy the whole vector every time.
   auto sink = [&out](double x) { out.push_back(x); };
   serialize_state(s, sink);
 }
