@@ -64,6 +64,30 @@ struct StopInIteration {};
 // The rows of a CSV output up to `increment` (a restart drops what came after its checkpoint,
 // and a half-written last row), rewritten atomically; then opened for appending.
 // Keeps the rows up to `increment` and opens the file for appending; returns its header line.
+// The weak zone's lower and upper sides as the node groups "weak_bottom" and "weak_top" of the
+// weak_zone path control (couple_scene.cpp): the nodes on a weak cell's bottom (top) side whose
+// neighbour cell below (above) is not weak. The control, mean u_y below minus mean u_y above, is
+// then the zone's shortening, which grows through a snap-back of the specimen while the top's
+// displacement goes back (docs/couple.md, "Path following").
+void add_weak_zone_edge_groups(fem::Mesh& mesh, const BiaxialScene& scene) {
+  const auto weak = [&](int ci, int cj) {
+    return std::find(scene.weak_cells.begin(), scene.weak_cells.end(),
+                     std::array<int, 2>{ci, cj}) != scene.weak_cells.end();
+  };
+  const double dx = scene.width / scene.nx, dy = scene.height / scene.ny;
+  const double tolerance = 1e-9 * std::max(scene.width, scene.height);
+  std::set<int> bottom, top;
+  for (const auto& [ci, cj] : scene.weak_cells)
+    for (int n = 0; n < static_cast<int>(mesh.nodes.size()); ++n) {
+      const fem::Vec2& x = mesh.nodes[n];
+      if (x.x() < ci * dx - tolerance || x.x() > (ci + 1) * dx + tolerance) continue;
+      if (!weak(ci, cj - 1) && std::abs(x.y() - cj * dy) < tolerance) bottom.insert(n);
+      if (!weak(ci, cj + 1) && std::abs(x.y() - (cj + 1) * dy) < tolerance) top.insert(n);
+    }
+  mesh.groups.push_back({"weak_bottom", 0, {bottom.begin(), bottom.end()}, {}, {}});
+  mesh.groups.push_back({"weak_top", 0, {top.begin(), top.end()}, {}, {}});
+}
+
 std::string reopen_csv(std::ofstream& out, const std::filesystem::path& path, int increment) {
   std::ifstream in(path, std::ios::binary);
   if (!in) throw std::runtime_error(path.string() + ": missing (needed to continue the run)");
@@ -136,7 +160,9 @@ BiaxialSummary run_biaxial(const BiaxialScene& scene, const std::filesystem::pat
   spec.ny = scene.ny;
   spec.type = fem::ElementType::Q8;
   spec.weak_cells = scene.weak_cells;
-  const fem::Mesh mesh = fem::make_rectangle_mesh(spec);
+  fem::Mesh mesh = fem::make_rectangle_mesh(spec);
+  for (const fem::ControlTerm& term : scene.path_following.terms)
+    if (term.group == "weak_bottom") add_weak_zone_edge_groups(mesh, scene);
   RevLawOptions law = scene.law;
   law.sigma2 = scene.sigma2;
   law.frame << 0.0, 1.0, 1.0, 0.0;

@@ -273,7 +273,7 @@ BiaxialScene parse_biaxial_scene(const YAML::Node& root, const std::filesystem::
     if (s.weak_cells.empty()) c.fail("imperfection", "give cells or elements");
   }
   // Path following of the loading stage: control none, lateral (indirect control of the lateral
-  // expansion) or arc_length.
+  // expansion), weak_zone (of the weak cells' shortening) or arc_length.
   if (const YAML::Node pf = root["path_following"]) {
     c.keys(pf, "path_following", {"control", "increment", "max_growth", "max_increments"});
     const std::string control = c.get<std::string>(pf, "path_following.", "control", "none");
@@ -281,10 +281,17 @@ BiaxialScene parse_biaxial_scene(const YAML::Node& root, const std::filesystem::
     if (control == "lateral") {
       p.control = fem::PathControl::displacement;
       p.terms = {{"right", 0, 1.0}, {"left", 0, -1.0}};
+    } else if (control == "weak_zone") {
+      // The groups are the weak zone's lower and upper edges, which the driver adds to the mesh
+      // (weak_zone_edge_groups): c = mean u_y below - mean u_y above, its shortening.
+      if (s.weak_cells.empty())
+        c.fail("path_following.control", "weak_zone needs an imperfection (its cells)");
+      p.control = fem::PathControl::displacement;
+      p.terms = {{"weak_bottom", 1, 1.0}, {"weak_top", 1, -1.0}};
     } else if (control == "arc_length") {
       p.control = fem::PathControl::arc_length;
     } else if (control != "none") {
-      c.fail("path_following.control", "expected none, lateral or arc_length");
+      c.fail("path_following.control", "expected none, lateral, weak_zone or arc_length");
     }
     p.increment = c.number(pf, "path_following.", "increment", 0.0);
     if (!(p.increment >= 0)) c.fail("path_following.increment", "expected >= 0 (0: automatic)");

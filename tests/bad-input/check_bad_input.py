@@ -437,7 +437,9 @@ def main():
             ("path_following.increment", "threads: 1",
              "threads: 1\npath_following: {control: arc_length, increment: -1}", "negative"),
             ("path_following.stride", "threads: 1",
-             "threads: 1\npath_following: {control: arc_length, stride: 2}", "unknown key")]:
+             "threads: 1\npath_following: {control: arc_length, stride: 2}", "unknown key"),
+            ("path_following.control", "threads: 1",
+             "threads: 1\npath_following: {control: weak_zone}", "weak_zone without imperfection")]:
         couple_case(f"{key}: {label}", sub(couple_valid, old, bad), ["scene.yaml", key])
     couple_case("rev.config.d_min_over_d_max: inconsistent (> 1)",
                 sub(couple_valid, f"file: {rev_h5}", "config: {n_grains: 20, d_min_over_d_max: 1.5}"),

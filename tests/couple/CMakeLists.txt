@@ -166,3 +166,13 @@ add_test(NAME couple.path_following
     cmp $d/ref.csv $d/killed.csv && echo \"path following: $n of $all increments path-controlled, resumed = uninterrupted\"")
 set_tests_properties(couple.path_following PROPERTIES TIMEOUT 300 LABELS couple
   PASS_REGULAR_EXPRESSION "resumed = uninterrupted")
+# A FEM x DEM snap-back (docs/couple.md, "Path following"): the slender column with a weak element
+# goes through it under the weak_zone control (tau goes back, the weak element localizes while
+# the others unload) and displacement control stops at the peak. ~2 min on 2 cores.
+if(FEMDEM_PLOT_PYTHON_OK)
+  add_test(NAME couple.snap_back
+    COMMAND ${FEMDEM_PLOT_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/snap_back.py $<TARGET_FILE:femdem>
+            ${data}/snap_back_column.yaml ${CMAKE_CURRENT_BINARY_DIR}/snap-back)
+  set_tests_properties(couple.snap_back PROPERTIES TIMEOUT 600 LABELS physics
+    PASS_REGULAR_EXPRESSION "all checks passed")
+endif()

@@ -50,7 +50,8 @@ struct BiaxialScene {
   fem::Regularization regularization;
   /// Path following of the loading stage (off by default; docs/couple.md): `lateral` controls
   /// the lateral expansion (mean x displacement of the right side minus the left's), which grows
-  /// through the peak and the sliding of a band; `arc_length` the increment's length.
+  /// through the peak and the sliding of a band; `weak_zone` the weak zone's shortening (the
+  /// driver adds its sides as node groups); `arc_length` the increment's length.
   fem::PathFollowing path_following;
 };
 
