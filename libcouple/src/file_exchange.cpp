@@ -118,6 +118,10 @@ struct Request {
   bool servers = false;  // written for REV servers (serve_requests): the states stay in them
   std::string session;   // with servers: the run's session (EXCHANGE/session)
   std::vector<std::uint64_t> offsets;
+  // With servers, after a commit that moved points between them: the gather whose states files
+  // hold the base's states, and the split those files have (-1: no move).
+  long long states_gather = -1;
+  std::vector<std::uint64_t> states_offsets;
   RevLawOptions law;
   std::vector<double> F;  // n x 4
 };
@@ -139,6 +143,14 @@ Request read_request(const std::filesystem::path& path, bool with_F) {
   if (q.offsets.front() != 0 || q.offsets.back() != q.n_points ||
       !std::is_sorted(q.offsets.begin(), q.offsets.end()))
     throw std::runtime_error(path.string() + ": 'part_offsets' must increase from 0 to n_points");
+  q.states_gather = static_cast<long long>(r.attribute_or("states_gather", -1.0));
+  if (q.states_gather >= 0) {
+    q.states_offsets = r.uint64s("states_offsets", static_cast<std::size_t>(q.parts) + 1);
+    if (q.states_offsets.front() != 0 || q.states_offsets.back() != q.n_points ||
+        !std::is_sorted(q.states_offsets.begin(), q.states_offsets.end()))
+      throw std::runtime_error(path.string() +
+                               ": 'states_offsets' must increase from 0 to n_points");
+  }
   q.law = read_law(r);
   if (with_F) {
     q.F = r.doubles("F", q.n_points, 4);
@@ -405,9 +417,10 @@ void FileExchange::share(std::span<const fem::Mat2> F_trial, bool tangent,
   const long long id = next_request_++;
   // The split: equal planned cost per part (the DEM steps each point's trial F asks for, known
   // here before any REV runs), so that every part finishes at about the same time.
-  // With REV servers the split is fixed (equal counts): each server keeps its points' states.
+  // With REV servers the split changes only at a commit (rebalance_servers): each server keeps
+  // its points' states.
   const std::vector<std::size_t> offsets =
-      options_.servers ? balanced_ranges(n, options_.parts, {})
+      options_.servers ? server_offsets(n)
                        : balanced_ranges(n, options_.parts, planned_costs(F_trial, tangent));
   last_F_.assign(F_trial.begin(), F_trial.end());
   // The servers start with the first request (the exchange folders exist by then), before any
@@ -426,6 +439,11 @@ void FileExchange::share(std::span<const fem::Mat2> F_trial, bool tangent,
     if (options_.servers) {
       w.attribute("servers", 1.0);
       w.string_attribute("session", options_.servers->session());
+      if (moving_gather_ >= 0) {
+        w.attribute("states_gather", static_cast<double>(moving_gather_));
+        w.uint64s("states_offsets",
+                  std::vector<std::uint64_t>(moving_offsets_.begin(), moving_offsets_.end()));
+      }
     }
     write_law(w, law_);
     w.uint64s("part_offsets", std::vector<std::uint64_t>(offsets.begin(), offsets.end()));
@@ -468,6 +486,53 @@ void FileExchange::share(std::span<const fem::Mat2> F_trial, bool tangent,
         results[first + k].failure = failures;
     }
   }
+  if (options_.servers) {
+    // What each point cost (the split of the next commit), as MpiExchange measures it.
+    last_cost_.resize(n);
+    for (std::size_t q = 0; q < n; ++q)
+      last_cost_[q] = static_cast<double>(results[q].dem_steps) +
+                      (tangent && law_.tangent == TangentKind::condensed
+                           ? kCondensedStepsPerGrain * grains_[q % grains_.size()]
+                           : 0.0);
+    // Every server has its new points' states now.
+    if (moving_gather_ >= 0) {
+      for (int part = 0; part < options_.parts; ++part)
+        std::filesystem::remove(folder() / states_name(moving_gather_, part, options_.parts));
+      moving_gather_ = -1;
+    }
+  }
+}
+
+const std::vector<std::size_t>& FileExchange::server_offsets(std::size_t n) {
+  if (server_offsets_.empty() || server_offsets_.back() != n)
+    server_offsets_ = balanced_ranges(n, options_.parts, {});
+  return server_offsets_;
+}
+
+// At a commit: move points between the servers when the split balanced by the last request's
+// DEM steps makes the slowest server faster by more than kServerRebalanceGain. The servers
+// write the base's states (a gather); the next request names it, and the servers whose points
+// changed read their new points' states from those files.
+void FileExchange::rebalance_servers() {
+  const std::size_t n = last_cost_.size();
+  if (n == 0 || moving_gather_ >= 0) return;
+  const std::vector<std::size_t> current = server_offsets(n);
+  const std::vector<std::size_t> next = balanced_ranges(n, options_.parts, last_cost_);
+  const auto slowest = [&](const std::vector<std::size_t>& offsets) {
+    double worst = 0.0;
+    for (int part = 0; part < options_.parts; ++part) {
+      double sum = 0.0;
+      for (std::size_t q = offsets[part]; q < offsets[part + 1]; ++q)
+        sum += std::max(last_cost_[q], 1.0);
+      worst = std::max(worst, sum);
+    }
+    return worst;
+  };
+  if (next == current || slowest(next) >= (1.0 - kServerRebalanceGain) * slowest(current)) return;
+  moving_offsets_ = current;
+  moving_gather_ = request_gather(moving_offsets_);
+  server_offsets_ = next;
+  ++rebalances_;
 }
 
 void FileExchange::committed(std::vector<dem::RevState>&) {
@@ -481,6 +546,7 @@ void FileExchange::committed(std::vector<dem::RevState>&) {
         std::sscanf(name.c_str(), "response-%lld-", &id) == 1)
       if (id != base_) std::filesystem::remove(entry.path());
   }
+  if (options_.servers) rebalance_servers();
 }
 
 void FileExchange::restored(const std::vector<dem::RevState>& converged) {
@@ -489,6 +555,10 @@ void FileExchange::restored(const std::vector<dem::RevState>& converged) {
   if (options_.servers && options_.servers->started())
     throw std::logic_error("file exchange: a restart after the REV servers started");
   gathered_base_ = -2;
+  server_offsets_.clear();
+  moving_offsets_.clear();
+  last_cost_.clear();
+  moving_gather_ = -1;
   for (const auto& entry : std::filesystem::directory_iterator(folder()))
     std::filesystem::remove(entry.path());
   for (std::size_t q = 0; q < converged.size(); ++q)
@@ -512,8 +582,27 @@ void FileExchange::gather_states(std::vector<dem::RevState>& converged) {
     converged = gathered_;
     return;
   }
+  // A commit that moved points between the servers has the base's states in files already.
+  const bool moving = moving_gather_ >= 0;
+  std::vector<std::size_t> offsets = moving ? moving_offsets_ : server_offsets(converged.size());
+  const long long id = moving ? moving_gather_ : request_gather(offsets);
+  std::vector<BaseStates::PartFile> files;
+  for (int part = 0; part < options_.parts; ++part)
+    if (offsets[part + 1] > offsets[part])
+      files.push_back({folder() / states_name(id, part, options_.parts), kStatesFormat,
+                       offsets[part], offsets[part + 1]});
+  const BaseStates base(
+      files, 0, converged.size(),
+      folder().string() + ": the servers' states of request " + std::to_string(base_));
+  for (std::size_t q = 0; q < converged.size(); ++q) converged[q] = base.state(q);
+  gathered_ = converged;
+  gathered_base_ = base_;
+  if (!moving)  // (a move's files go when the servers have read them, in share)
+    for (const auto& file : files) std::filesystem::remove(file.path);
+}
+
+long long FileExchange::request_gather(const std::vector<std::size_t>& offsets) {
   const long long id = next_gather_++;
-  const std::vector<std::size_t> offsets = balanced_ranges(converged.size(), options_.parts, {});
   const std::filesystem::path gather = folder() / gather_name(id);
   {
     h5::Writer w(gather, kGatherFormat, kExchangeFormatVersion);
@@ -525,24 +614,16 @@ void FileExchange::gather_states(std::vector<dem::RevState>& converged) {
     w.commit();
   }
   const auto deadline = wait_deadline(options_.wait_seconds);
-  std::vector<BaseStates::PartFile> files;
   for (int part = 0; part < options_.parts; ++part) {
     if (offsets[part + 1] == offsets[part]) continue;
-    files.push_back({folder() / states_name(id, part, options_.parts), kStatesFormat, offsets[part],
-                     offsets[part + 1]});
-    wait_for(files.back().path, part, deadline);
-    const h5::Reader r(files.back().path, kStatesFormat, kExchangeFormatVersion);
+    const std::filesystem::path path = folder() / states_name(id, part, options_.parts);
+    wait_for(path, part, deadline);
+    const h5::Reader r(path, kStatesFormat, kExchangeFormatVersion);
     if (static_cast<long long>(r.attribute("base")) != base_)
-      throw std::runtime_error(files.back().path.string() + ": the states of another request");
+      throw std::runtime_error(path.string() + ": the states of another request");
   }
-  const BaseStates base(
-      files, 0, converged.size(),
-      folder().string() + ": the servers' states of request " + std::to_string(base_));
-  for (std::size_t q = 0; q < converged.size(); ++q) converged[q] = base.state(q);
-  gathered_ = converged;
-  gathered_base_ = base_;
   std::filesystem::remove(gather);
-  for (const auto& file : files) std::filesystem::remove(file.path);
+  return id;
 }
 
 void FileExchange::wait_for(const std::filesystem::path& path, int part,
@@ -663,7 +744,31 @@ std::uint64_t serve_request(const std::filesystem::path& path, const std::string
                              std::to_string(part) + "/" + std::to_string(parts));
   const std::size_t first = request.offsets[part], count = request.offsets[part + 1] - first;
   const bool same_points = first == m.first && count == m.count;
-  if (request.base == -1) {
+  if (request.states_gather >= 0 && !same_points) {
+    // The FEM moved points between the servers at its commit (FileExchange::rebalance_servers):
+    // this server's points changed, and the base's states of all of them are in the gather's
+    // files, one per part of the split they had.
+    std::vector<BaseStates::PartFile> files;
+    for (int j = 0; j < parts; ++j) {
+      if (request.states_offsets[j + 1] == request.states_offsets[j]) continue;
+      files.push_back({path.parent_path() / states_name(request.states_gather, j, parts),
+                       kStatesFormat, request.states_offsets[j], request.states_offsets[j + 1]});
+      const h5::Reader r(files.back().path, kStatesFormat, kExchangeFormatVersion);
+      if (static_cast<long long>(r.attribute("base")) != request.base)
+        throw std::runtime_error(files.back().path.string() + ": not the states of request " +
+                                 std::to_string(request.base) + ", which " + path.string() +
+                                 " is based on");
+    }
+    const BaseStates moved(
+        files, first, count,
+        path.string() + ": the states of gather " + std::to_string(request.states_gather));
+    m.converged.resize(count);
+    pool.parallel_for(count, [&](std::size_t k) { m.converged[k] = moved.state(k); });
+    m.base = request.base;
+    m.trials.clear();
+    m.trial = -2;
+    ++report.moves;
+  } else if (request.base == -1) {
     // The initial REVs: written by the FEM before it started the servers, so read once.
     if (m.base != -1 || !same_points) {
       const BaseStates initial(path.parent_path(), -1, first, count, request.initial_states);

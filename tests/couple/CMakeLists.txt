@@ -52,6 +52,16 @@ add_test(NAME couple.cosim_servers_equal_in_process
           SERVERS=1)
 set_tests_properties(couple.cosim_servers_equal_in_process PROPERTIES TIMEOUT 600
   PASS_REGULAR_EXPRESSION "agree exactly")
+# Two servers through a peak: the FEM moves points between them by their measured cost at some
+# commits (the servers read the moved states from a gather's files), and the numbers stay the
+# in-process ones bit for bit.
+add_test(NAME couple.cosim_servers_rebalance
+  COMMAND sh -c "make -s -C ${PROJECT_SOURCE_DIR}/workflows/cosim clean check BUILD=${PROJECT_BINARY_DIR} \
+    SCENE=${data}/servers_rebalance.yaml OUT=${CMAKE_CURRENT_BINARY_DIR}/cosim-rebalance PARTS=2 SERVERS=1 \
+    || exit 1; grep -E '^server 0/2: .*, [1-9][0-9]* moves' ${CMAKE_CURRENT_BINARY_DIR}/cosim-rebalance.log \
+    || { echo 'FAIL: no move between the servers'; exit 1; }")
+set_tests_properties(couple.cosim_servers_rebalance PROPERTIES TIMEOUT 600 LABELS workflow
+  PASS_REGULAR_EXPRESSION "agree exactly(.|\n)*server 0/2: .* moves")
 # A request written for servers holds no states in its responses: the one-shot tool refuses it.
 add_test(NAME couple.cosim_servers_request_refused
   COMMAND sh -c "$<TARGET_FILE:femdem-rev> --request ${CMAKE_CURRENT_BINARY_DIR}/cosim-servers/exchange/domain/request-*.h5 --part 0/3")

@@ -76,6 +76,7 @@ class RevServers {
 /// written to DIRECTORY/error-part-I-of-K.txt (the FEM process reports it) and rethrown.
 struct ServeReport {
   long long requests = 0, gathers = 0;
+  long long moves = 0;  ///< requests with a new split whose states this server read from files
   std::uint64_t dem_steps = 0;
   double read_s = 0, evaluate_s = 0, write_s = 0;
 };
@@ -98,6 +99,8 @@ class FileExchange final : public PointExchange {
   void restored(const std::vector<dem::RevState>& converged) override;
   /// Requests written so far.
   long long requests() const { return next_request_; }
+  /// With REV servers: how many commits moved points between the servers (balance by cost).
+  int rebalances() const { return rebalances_; }
 
  private:
   std::filesystem::path folder() const { return options_.directory / material_; }
@@ -118,6 +121,20 @@ class FileExchange final : public PointExchange {
   /// Sets converged_F_, time_step_ and grains_ from the states points start from (initial or
   /// restored).
   void plan_from(const std::vector<dem::RevState>& states);
+  /// REV servers: the points' split (equal counts at first; at a commit, balanced by the DEM
+  /// steps of the last request when that shortens the slowest part by more than
+  /// kServerRebalanceGain), the last request's cost per point, and a pending move: the gather
+  /// (and its split) whose states files the servers whose points change read with the next
+  /// request.
+  std::vector<std::size_t> server_offsets_, moving_offsets_;
+  std::vector<double> last_cost_;
+  long long moving_gather_ = -1;
+  int rebalances_ = 0;
+  const std::vector<std::size_t>& server_offsets(std::size_t n);
+  void rebalance_servers();
+  /// Writes gather-G.h5 for the states of the base in the servers' current split and waits for
+  /// their states files; returns G (the files stay in the folder).
+  long long request_gather(const std::vector<std::size_t>& offsets);
   /// Waits for `path`, checking that the servers (if any) still run and have reported no error
   /// for `part`.
   void wait_for(const std::filesystem::path& path, int part,
@@ -130,6 +147,10 @@ class FileExchange final : public PointExchange {
 /// kCondensedStepsPerGrain DEM steps per grain (measured: 7 ms ~ 350 steps of a 400-grain REV,
 /// docs/benchmarks.md). What the file exchange balances the parts by.
 inline constexpr double kCondensedStepsPerGrain = 0.9;
+/// REV servers move points between them at a commit when the balanced split's slowest part is
+/// more than this fraction faster than the current split's (a move costs a gather: every server
+/// writes its states, the servers whose points change read them, ~0.3 s at the paper's size).
+inline constexpr double kServerRebalanceGain = 0.05;
 double planned_point_cost(const fem::Mat2& F_converged, const fem::Mat2& F_trial, double time_step,
                           double grains, bool tangent, const RevLawOptions& law);
 
