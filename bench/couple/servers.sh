@@ -17,19 +17,10 @@ bin=${BIN:-$root/build/bin}
 rm -rf "$out" && mkdir -p "$out"
 csv="$out/servers.csv"
 echo "round,variant,wall_s,identical" > "$csv"
-numbers() { cut -d, -f10 --complement "$1/history.csv"; }
+. "$here/interleaved.sh"
 run() {  # round name command...
-  round=$1 name=$2; shift 2
-  dir="$out/$name-$round"
-  start=$(date +%s.%N)
-  "$@" --out "$dir" > "$dir.log" 2>&1
-  end=$(date +%s.%N)
-  same=yes
-  if [ "$name" != in-process ]; then
-    numbers "$out/in-process-$round" > "$out/a.csv"; numbers "$dir" > "$out/b.csv"
-    cmp -s "$out/a.csv" "$out/b.csv" && cmp -s "$out/in-process-$round/gauss.csv" "$dir/gauss.csv" || same=no
-  fi
-  echo "$round,$name,$(awk "BEGIN { printf \"%.2f\", $end - $start }"),$same" | tee -a "$csv"
+  timed_run "$@"
+  echo "$round,$name,$wall,$same" | tee -a "$csv"
 }
 round=1
 while [ "$round" -le "$rounds" ]; do

@@ -17,20 +17,11 @@ old=${OLD_BIN:?OLD_BIN: the bin/ folder of a build of an earlier commit (see the
 rm -rf "$out" && mkdir -p "$out"
 csv="$out/rebalance.csv"
 echo "round,variant,wall_s,identical,moves" > "$csv"
-numbers() { cut -d, -f10 --complement "$1/history.csv"; }
+. "$here/interleaved.sh"
 run() {  # round name command...
-  round=$1 name=$2; shift 2
-  dir="$out/$name-$round"
-  start=$(date +%s.%N)
-  "$@" --out "$dir" > "$dir.log" 2>&1
-  end=$(date +%s.%N)
-  same=yes
-  if [ "$name" != in-process ]; then
-    numbers "$out/in-process-$round" > "$out/a.csv"; numbers "$dir" > "$out/b.csv"
-    cmp -s "$out/a.csv" "$out/b.csv" && cmp -s "$out/in-process-$round/gauss.csv" "$dir/gauss.csv" || same=no
-  fi
+  timed_run "$@"
   moves=$(sed -n 's/^server 0\/2: .*, \([0-9]*\) moves,.*/\1/p' "$dir.log" | head -1)
-  echo "$round,$name,$(awk "BEGIN { printf \"%.2f\", $end - $start }"),$same,${moves:-}" | tee -a "$csv"
+  echo "$round,$name,$wall,$same,${moves:-}" | tee -a "$csv"
 }
 servers() {  # bin: two servers of one thread
   echo "$1/femdem-rev --serve {exchange} --part 0/2 --threads 1 & $1/femdem-rev --serve {exchange} --part 1/2 --threads 1 & wait"
