@@ -61,9 +61,6 @@ namespace {
 // Thrown out of the solver's iteration callback when a stop is requested mid-increment.
 struct StopInIteration {};
 
-// The rows of a CSV output up to `increment` (a restart drops what came after its checkpoint,
-// and a half-written last row), rewritten atomically; then opened for appending.
-// Keeps the rows up to `increment` and opens the file for appending; returns its header line.
 // The weak zone's lower and upper sides as the node groups "weak_bottom" and "weak_top" of the
 // weak_zone path control (couple_scene.cpp): the nodes on a weak cell's bottom (top) side whose
 // neighbour cell below (above) is not weak. The control, mean u_y below minus mean u_y above, is
@@ -88,6 +85,9 @@ void add_weak_zone_edge_groups(fem::Mesh& mesh, const BiaxialScene& scene) {
   mesh.groups.push_back({"weak_top", 0, {top.begin(), top.end()}, {}, {}});
 }
 
+// The rows of a CSV output up to `increment` (a restart drops what came after its checkpoint,
+// and a half-written last row), rewritten atomically; then opened for appending.
+// Keeps the rows up to `increment` and opens the file for appending; returns its header line.
 std::string reopen_csv(std::ofstream& out, const std::filesystem::path& path, int increment) {
   std::ifstream in(path, std::ios::binary);
   if (!in) throw std::runtime_error(path.string() + ": missing (needed to continue the run)");
