@@ -238,17 +238,21 @@ BiaxialSummary run_biaxial(const BiaxialScene& scene, const std::filesystem::pat
   std::ofstream history, gauss, timing;
   // OUT/timing.csv: where each increment's wall time went (docs/couple.md, "Timing split").
   const char* timing_header =
-      "increment,wall_s,increment_s,rev_s,dem_thread_s,tangent_thread_s,fem_s,io_s\n";
+      "increment,wall_s,increment_s,rev_s,dem_thread_s,tangent_thread_s,fem_s,io_s,evaluations,"
+      "dem_steps\n";
   // accepted_at_floor (last column): 1 where the cycling policy accepted the increment at the
   // noise floor (newton.stall_accept). A run resumed from a history.csv written before the column
   // existed keeps that file's columns.
   bool floor_column = true;
+  bool count_columns = true;  // timing.csv's evaluations, dem_steps
   if (placement.write_outputs && resume) {
     floor_column = reopen_csv(history, out_dir / "history.csv", resume->solver.increments)
                        .find(",accepted_at_floor") != std::string::npos;
     reopen_csv(gauss, out_dir / "gauss.csv", resume->solver.increments);
     if (std::filesystem::exists(out_dir / "timing.csv")) {
-      reopen_csv(timing, out_dir / "timing.csv", resume->solver.increments);
+      // A timing.csv written before the evaluations / dem_steps columns keeps its columns.
+      count_columns = reopen_csv(timing, out_dir / "timing.csv", resume->solver.increments)
+                          .find(",evaluations") != std::string::npos;
     } else {  // a run from before timing.csv existed: its rows start here
       timing.open(out_dir / "timing.csv");
       timing << timing_header;
@@ -414,6 +418,9 @@ BiaxialSummary run_biaxial(const BiaxialScene& scene, const std::filesystem::pat
       total.evaluate_wall_s += t.evaluate_wall_s;
       total.dem_thread_s += t.dem_thread_s;
       total.tangent_thread_s += t.tangent_thread_s;
+      // One evaluation of the mesh calls every material once (the weak zone has its own).
+      total.evaluations = std::max(total.evaluations, t.evaluations);
+      total.dem_steps += t.dem_steps;
     }
     return total;
   };
@@ -432,11 +439,15 @@ BiaxialSummary run_biaxial(const BiaxialScene& scene, const std::filesystem::pat
       const double io_s = row_time - io_start + checkpoint_carry_s;
       const double increment_s = row_time - last_row_time;
       char line[256];
-      std::snprintf(line, sizeof line, "%d,%.3f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f\n", r.increment,
+      std::snprintf(line, sizeof line, "%d,%.3f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f", r.increment,
                     row_time, increment_s, rev_s, now.dem_thread_s - last_timing.dem_thread_s,
                     now.tangent_thread_s - last_timing.tangent_thread_s, increment_s - rev_s - io_s,
                     io_s);
       timing << line;
+      if (count_columns)
+        timing << ',' << (now.evaluations - last_timing.evaluations) << ','
+               << (now.dem_steps - last_timing.dem_steps);
+      timing << '\n';
       timing.flush();
       last_timing = now;
       last_row_time = row_time;

@@ -220,7 +220,8 @@ BiaxialScene parse_biaxial_scene(const YAML::Node& root, const std::filesystem::
   if (const YAML::Node n = root["newton"]) {
     c.keys(n, "newton",
            {"strategy", "residual_tolerance", "absolute_tolerance", "max_iterations", "line_search",
-            "cut_factor", "min_step_fraction", "stall_iterations", "stall_accept"});
+            "cut_factor", "min_step_fraction", "stall_iterations", "stall_accept", "anderson_depth",
+            "line_search_floor"});
     try {
       s.newton.strategy =
           fem::newton_strategy_from_string(c.get<std::string>(n, "newton.", "strategy", "full"));
@@ -243,6 +244,12 @@ BiaxialScene parse_biaxial_scene(const YAML::Node& root, const std::filesystem::
       c.fail("newton.stall_iterations", "expected 0 (off) .. 1000");
     if (n["stall_accept"])
       s.newton.stall_accept = c.positive(n, "newton.", "stall_accept", s.newton.stall_accept);
+    if (n["line_search_floor"])
+      s.newton.line_search_floor =
+          c.positive(n, "newton.", "line_search_floor", s.newton.line_search_floor);
+    s.newton.anderson_depth = c.get<int>(n, "newton.", "anderson_depth", s.newton.anderson_depth);
+    if (s.newton.anderson_depth < 0 || s.newton.anderson_depth > 20)
+      c.fail("newton.anderson_depth", "expected 0 (off) .. 20");
   }
   if (const YAML::Node im = root["imperfection"]) {
     c.keys(im, "imperfection", {"cells", "elements", "p_star"});

@@ -490,6 +490,8 @@ void RevMaterial::evaluate(std::span<const fem::Mat2> F_trial, std::span<fem::Ma
     timing_.tangent_thread_s += trial_results_[q].tangent_seconds;
   }
   ++evaluations_;
+  ++timing_.evaluations;
+  for (const PointResult& r : trial_results_) timing_.dem_steps += r.dem_steps;
   last_relax_steps_ = 0;
   std::size_t capped = 0;
   for (std::size_t q = 0; q < n; ++q) {

@@ -433,7 +433,7 @@ Scene parse_scene(const YAML::Node& root, const std::filesystem::path& path) {
     MapReader s(r.get("solver"), "solver", file);
     declare(s, {"strategy", "residual_tolerance", "absolute_tolerance", "energy_tolerance",
                 "max_iterations", "line_search", "cut_factor", "grow_factor", "easy_iterations",
-                "min_step_fraction"});
+                "min_step_fraction", "anderson_depth", "line_search_floor"});
     auto& n = scene.newton;
     n.strategy =
         newton_strategy_from_string(s.text("strategy", "full", {"full", "modified", "initial"}));
@@ -454,6 +454,10 @@ Scene parse_scene(const YAML::Node& root, const std::filesystem::path& path) {
                                   [](int v) { return v >= 0; });
     n.min_step_fraction = s.number("min_step_fraction", n.min_step_fraction, "a number in (0, 1]",
                                    [](double v) { return v > 0 && v <= 1; });
+    n.line_search_floor =
+        s.number("line_search_floor", n.line_search_floor, "a number >= 0", non_negative);
+    n.anderson_depth = s.integer("anderson_depth", n.anderson_depth, "an integer 0 (off) .. 20",
+                                 [](int v) { return v >= 0 && v <= 20; });
     s.finish();
   }
   {

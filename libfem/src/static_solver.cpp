@@ -13,6 +13,7 @@
 #include <map>
 #include <ostream>
 
+#include "anderson_accelerator.hpp"
 #include "element_kernel.hpp"
 #include "femdem/fem/solver.hpp"
 
@@ -743,6 +744,7 @@ struct StaticSolver::Impl {
       Eigen::VectorXd R = free_part(fint - fext);
       double energy0 = -1.0;
       double best_residual = std::numeric_limits<double>::infinity();
+      AndersonAccelerator accelerator(by_path ? 0 : options.anderson_depth);
       int since_best = 0;  // iterations since |R| last fell below stall_decrease x the best
       for (int it = 0;; ++it) {
         IterationReport ir;
@@ -843,6 +845,11 @@ struct StaticSolver::Impl {
                       "the linear solve gave a non-finite correction");
         ir.energy_norm = std::abs(du_free.dot(R));
         if (it == 0) energy0 = ir.energy_norm;
+        if (accelerator.depth() > 0) {
+          Eigen::VectorXd accelerated = accelerator.correct(free_part(w), du_free);
+          ir.accelerated = accelerator.combined();
+          du_free = std::move(accelerated);
+        }
         Eigen::VectorXd du = Eigen::VectorXd::Zero(n_dof);
         for (int d = 0; d < n_dof; ++d)
           if (free_of_dof[d] >= 0) du(d) = du_free(free_of_dof[d]);
@@ -869,7 +876,11 @@ struct StaticSolver::Impl {
             ok = false;
             trial_failure = e.what();
           }
-          const bool decrease = ok && R_try.norm() <= ir.residual_norm;
+          // Below the floor the trial is taken even if |R| grew: there the response's noise
+          // decides whether |R| falls, and each halving costs an evaluation of every material.
+          const bool decrease = ok && (R_try.norm() <= ir.residual_norm ||
+                                       R_try.norm() <= options.line_search_floor *
+                                                           std::max(fint.norm(), fext.norm()));
           if (decrease || (ok && (!options.line_search || ls >= options.line_search_max))) break;
           if (!ok && (!options.line_search || ls >= options.line_search_max)) {
             ir.step = s;
@@ -883,6 +894,9 @@ struct StaticSolver::Impl {
         }
         assembly_time = seconds_since(t0);
         ir.step = s;
+        // A shortened step: the combination overshot or the response is at its noise; start the
+        // history again from the plain correction.
+        if (s < 1.0) accelerator.reset();
         report.history.push_back(ir);
         log(ir, false);
         w = w_try;
@@ -1034,6 +1048,7 @@ struct StaticSolver::Impl {
     o << "    it " << ir.iteration << "  |R| = " << ir.residual_norm
       << "  |R|/ref = " << ir.residual_norm / std::max(ir.reference_force, 1e-300);
     if (!converged) o << "  |du.R| = " << ir.energy_norm << "  step = " << ir.step;
+    if (!converged && ir.accelerated) o << "  (Anderson)";
     o << (converged ? "  converged" : "") << "\n";
   }
 };

@@ -104,6 +104,15 @@ add_test(NAME couple.bench_servers_smoke
           ${data}/tiny.yaml ${CMAKE_CURRENT_BINARY_DIR}/bench-servers 2 1)
 set_tests_properties(couple.bench_servers_smoke PROPERTIES TIMEOUT 300 LABELS workflow
   PASS_REGULAR_EXPRESSION "every variant gives the in-process numbers exactly")
+# The line-search floor benchmark (bench/couple/line_search_floor.sh) on the tiny scene for both
+# of its scenes, one round: it runs and writes a row per variant.
+add_test(NAME couple.bench_line_search_floor_smoke
+  COMMAND sh -c "set -u; d=${CMAKE_CURRENT_BINARY_DIR}/bench-floor; \
+    env BIN=$<TARGET_FILE_DIR:femdem> SMALL=${data}/tiny.yaml PAPER=${data}/tiny.yaml \
+      sh ${PROJECT_SOURCE_DIR}/bench/couple/line_search_floor.sh $d 1 || exit 1; \
+    test $(wc -l < $d/floor.csv) -eq 6 && echo 'floor benchmark: 5 variants written'")
+set_tests_properties(couple.bench_line_search_floor_smoke PROPERTIES TIMEOUT 300 LABELS workflow
+  PASS_REGULAR_EXPRESSION "floor benchmark: 5 variants written")
 # The same with the condensed tangent: the request carries the tangent kind to femdem-rev. Its
 # two parts run one after the other, each on 2 threads (REV_THREADS: femdem-rev --threads).
 add_test(NAME couple.cosim_condensed_files_equal_in_process
@@ -144,6 +153,24 @@ add_test(NAME couple.cycling_policy
     n=$(cut -d, -f14 $d/on/history.csv | grep -c '^1$'); test $n -ge 1 || exit 1; \
     echo \"cycling policy: completed to 1.2 %, $n increments accepted at the floor\"")
 set_tests_properties(couple.cycling_policy PROPERTIES TIMEOUT 300 PASS_REGULAR_EXPRESSION "completed to 1.2 %")
+
+# The line-search floor (docs/couple.md, "Newton at the noise floor"): the noisy peak with the
+# line search on, without and with newton.line_search_floor at the acceptance level. Both reach
+# 1.2 %; with the floor the REVs are evaluated fewer times (timing.csv's evaluations column:
+# no halvings of trials below the floor).
+add_test(NAME couple.line_search_floor
+  COMMAND sh -c "set -u; d=${CMAKE_CURRENT_BINARY_DIR}/line-search-floor; rm -rf $d; mkdir -p $d; \
+    sed 's/stall_accept: 3.0e-2}/stall_accept: 3.0e-2, line_search: true}/' ${data}/noisy_peak.yaml > $d/off.yaml; \
+    sed 's/stall_accept: 3.0e-2}/stall_accept: 3.0e-2, line_search: true, line_search_floor: 3.0e-2}/' ${data}/noisy_peak.yaml > $d/on.yaml; \
+    grep -q 'line_search_floor: 3.0e-2' $d/on.yaml || exit 1; \
+    for v in off on; do $<TARGET_FILE:femdem> run --scene $d/$v.yaml --out $d/$v --quiet > /dev/null || exit 1; \
+      tail -1 $d/$v/history.csv | cut -d, -f3 | grep -q '^0.012$' || exit 1; done; \
+    off=$(awk -F, 'NR > 1 { n += $9 } END { print n }' $d/off/timing.csv); \
+    on=$(awk -F, 'NR > 1 { n += $9 } END { print n }' $d/on/timing.csv); \
+    test $on -lt $off || { echo \"FAIL: $on evaluations with the floor, $off without\"; exit 1; }; \
+    echo \"line-search floor: completed to 1.2 %, $on REV evaluations against $off\"")
+set_tests_properties(couple.line_search_floor PROPERTIES TIMEOUT 300
+  PASS_REGULAR_EXPRESSION "line-search floor: completed")
 
 # A run whose history.csv predates the accepted_at_floor column (simulated: killed inside its
 # 2nd checkpoint write, the column cut off) resumes with that file's 13 columns, and its rows

@@ -1,7 +1,8 @@
 """femdem run's OUT/timing.csv (docs/couple.md, "Timing split"): one row per increment of
 history.csv, and the split adds up: rev_s + fem_s + io_s = increment_s, the REV evaluations
 take most of a FEM x DEM increment, and with one thread the DEM and tangent thread seconds of
-the points fit inside the wall seconds of the REV calls.
+the points fit inside the wall seconds of the REV calls; the evaluations column counts one
+evaluation per Newton iterate.
 
     timing_split.py FEMDEM_BINARY SCENE OUT_DIR
 """
@@ -45,6 +46,16 @@ for r in timing:
           f"increment {i}: one thread: DEM + tangent within the REV calls' wall time")
     check(v["dem_thread_s"] + v["tangent_thread_s"] >= 0.5 * v["rev_s"],
           f"increment {i}: one thread: DEM + tangent are most of the REV calls")
+# The counts: with the line search off (the tiny scene's default) an increment without cuts
+# evaluates the REVs once per Newton iterate, i.e. iterations + 1 times; a cut adds its attempt's.
+for r, h in zip(timing, history[1:]):
+    i, evaluations, iterations = r["increment"], int(r["evaluations"]), int(h["newton_iterations"])
+    if int(h["cuts"]) == 0:
+        check(evaluations == iterations + 1,
+              f"increment {i}: {evaluations} evaluations = {iterations} Newton iterations + 1")
+    else:
+        check(evaluations > iterations + 1, f"increment {i}: the cut attempts' evaluations counted")
+    check(int(r["dem_steps"]) >= evaluations, f"increment {i}: DEM steps counted")
 wall = [float(r["wall_s"]) for r in timing]
 check(all(abs(float(t["wall_s"]) - float(h["wall_s"])) < 0.5 for t, h in zip(timing, history[1:])),
       "the rows' wall clock is history.csv's")

@@ -18,6 +18,8 @@ foreach(t ${fem_tests})
     add_executable(${t} ${t}.cpp)
     target_link_libraries(${t} PRIVATE femdem::fem femdem_catch_main)
     target_compile_definitions(${t} PRIVATE FEMDEM_FEM_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
+    # Internal headers (anderson_accelerator.hpp) are tested directly.
+    target_include_directories(${t} PRIVATE ${PROJECT_SOURCE_DIR}/libfem/src)
     add_test(NAME fem.${t} COMMAND ${t})
     set_tests_properties(fem.${t} PROPERTIES LABELS fem)
   endif()

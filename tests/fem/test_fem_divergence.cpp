@@ -291,6 +291,57 @@ TEST_CASE("the cycling policy stops an attempt that wanders at the noise floor",
   CHECK_THAT(format_diagnosis(on), Catch::Contains("Newton cycled"));
 }
 
+TEST_CASE("the line-search floor: no halving at the noise floor, halving above it",
+          "[fem][divergence][cycling]") {
+  // The noisy law again, a tolerance below its noise and the cycling policy accepting at the
+  // floor. Near the floor whether |R| falls is chance: a line search that insists on a decrease
+  // halves the step again and again (each halving one more evaluation of every point) to take
+  // a step of nothing. With line_search_floor above the noise floor no trial is halved; with a
+  // floor below it the halvings are back (a level, not an off switch).
+  const Mesh mesh = make_rectangle_mesh({1.0, 1.0, 2, 2, ElementType::Q4, {}});
+  struct Outcome {
+    int increments = 0, iterations = 0, halvings = 0, at_floor = 0;
+    Eigen::VectorXd u;
+  };
+  auto run = [&](double floor) {
+    NewtonOptions options;
+    options.residual_tolerance = 1e-12;
+    options.absolute_tolerance = 1e-14;
+    options.max_iterations = 25;
+    options.line_search = true;
+    options.stall_iterations = 3;
+    options.stall_accept = 2e-2;
+    options.line_search_floor = floor;
+    Outcome o;
+    options.on_iteration = [&](const IterationReport& ir) {
+      o.halvings += static_cast<int>(std::lround(std::log2(1.0 / ir.step)));
+    };
+    StaticSolver solver(mesh, Kinematics::small,
+                        {{"domain", test::material(std::make_shared<NoisyLaw>(1e-4))}}, options);
+    solver.run_stage(vertical_compression(-0.01, 4), [&](const IncrementReport& r) {
+      ++o.increments;
+      o.iterations += r.iterations;
+      o.at_floor += r.accepted_at_floor ? 1 : 0;
+    });
+    o.u = solver.displacement();
+    return o;
+  };
+  const Outcome insist = run(0.0), above = run(2e-2), below = run(1e-9);
+  std::cout << "line-search floor: 0 -> " << insist.iterations << " iterations + "
+            << insist.halvings << " halvings; 2e-2 -> " << above.iterations << " + "
+            << above.halvings << "; 1e-9 -> " << below.iterations << " + " << below.halvings
+            << "\n";
+  for (const Outcome* o : {&insist, &above, &below}) {
+    CHECK(o->increments == 4);
+    CHECK(o->at_floor == 4);  // every increment ends at the noise floor
+  }
+  CHECK(insist.halvings > 0);
+  CHECK(above.halvings == 0);
+  CHECK(below.halvings > 0);
+  // The same solution to the noise level (P noise 5e-3 of a stress of order 1).
+  CHECK((above.u - insist.u).norm() <= 2e-2 * insist.u.norm());
+}
+
 TEST_CASE("the advice names the line search when the first correction made |R| grow without it",
           "[fem][divergence]") {
   // divergence_advice is a function of the diagnosis alone: a last attempt whose |R| grew from

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <iostream>
 
+#include "anderson_accelerator.hpp"
 #include "fem_test_support.hpp"
 
 using namespace femdem::fem;
@@ -80,6 +81,90 @@ TEST_CASE("modified and initial Newton reach the full-Newton solution", "[fem][n
     } else {
       CHECK((solver.displacement() - reference).norm() < 1e-8 * reference.norm());
     }
+  }
+}
+
+TEST_CASE("Anderson acceleration of a linear fixed-point iteration is GMRES: exact in n + 1 steps",
+          "[fem][newton][anderson]") {
+  // x <- x + M^-1 (b - A x) with a poor preconditioner M (the diagonal of A, a non-symmetric
+  // 1D-Laplacian-like A: Jacobi contracts the error by only ~0.9 per step); with the full
+  // history (depth >= n) Anderson type II reaches the solution in at most n + 1 corrections
+  // (Walker & Ni 2011), to round-off.
+  const int n = 6;
+  Eigen::MatrixXd A = Eigen::MatrixXd::Zero(n, n);
+  for (int i = 0; i < n; ++i) {
+    A(i, i) = 2.0 + 0.05 * i;
+    if (i > 0) A(i, i - 1) = -1.0;
+    if (i + 1 < n) A(i, i + 1) = -1.0;
+    if (i + 2 < n) A(i, i + 2) = 0.05;
+  }
+  Eigen::VectorXd b(n);
+  for (int i = 0; i < n; ++i) b(i) = 1.0 - 0.3 * i;
+  const Eigen::VectorXd exact = A.partialPivLu().solve(b);
+  const Eigen::VectorXd diagonal = A.diagonal();
+  auto plain_correction = [&](const Eigen::VectorXd& x) -> Eigen::VectorXd {
+    return (b - A * x).cwiseQuotient(diagonal);
+  };
+  auto iterate = [&](int depth, int steps) {
+    AndersonAccelerator accelerator(depth);
+    Eigen::VectorXd x = Eigen::VectorXd::Zero(n);
+    for (int k = 0; k < steps; ++k) x += accelerator.correct(x, plain_correction(x));
+    return (x - exact).norm() / exact.norm();
+  };
+  const double plain = iterate(0, n + 1), accelerated = iterate(n, n + 1),
+               shallow = iterate(2, n + 1);
+  std::cout << "relative error after " << n + 1 << " corrections: plain " << plain
+            << ", Anderson depth 2 " << shallow << ", depth " << n << " " << accelerated << "\n";
+  CHECK(plain > 1e-3);
+  CHECK(accelerated < 1e-10);
+  CHECK(shallow < plain);
+  // After a reset the next correction is the plain one.
+  AndersonAccelerator accelerator(3);
+  Eigen::VectorXd x = Eigen::VectorXd::Zero(n);
+  x += accelerator.correct(x, plain_correction(x));
+  x += accelerator.correct(x, plain_correction(x));
+  accelerator.reset();
+  CHECK((accelerator.correct(x, plain_correction(x)) - plain_correction(x)).norm() == 0.0);
+}
+
+TEST_CASE(
+    "Anderson acceleration: modified and initial Newton reach the same solution in fewer "
+    "iterations",
+    "[fem][newton][anderson]") {
+  Mesh mesh = make_rectangle_mesh({1.0, 1.0, 4, 4, ElementType::Q8, {}});
+  Stage s = compression_with_shear();
+  s.displacements[1].component[0].total = 0.05;
+  s.displacements[1].component[1].total = -0.1;
+  s.increments = 4;
+  auto solve = [&](NewtonStrategy strategy, int depth, int& iterations) {
+    NewtonOptions opt;
+    opt.strategy = strategy;
+    opt.residual_tolerance = 1e-11;
+    opt.max_iterations = 200;
+    opt.anderson_depth = depth;
+    StaticSolver solver(mesh, Kinematics::large,
+                        {{"domain", test::material(make_neo_hookean({100.0, 0.3}))}}, opt);
+    iterations = 0;
+    int accelerated = 0;
+    solver.run_stage(s, [&](const IncrementReport& rep) {
+      iterations += rep.iterations;
+      for (const auto& it : rep.history) accelerated += it.accelerated ? 1 : 0;
+    });
+    CHECK(solver.increments() == 4);
+    CHECK((depth > 0) == (accelerated > 0));
+    return Eigen::VectorXd(solver.displacement());
+  };
+  int full_iterations = 0;
+  const Eigen::VectorXd reference = solve(NewtonStrategy::full, 0, full_iterations);
+  for (auto strategy : {NewtonStrategy::modified, NewtonStrategy::initial}) {
+    int plain = 0, accelerated = 0;
+    const Eigen::VectorXd u_plain = solve(strategy, 0, plain);
+    const Eigen::VectorXd u_accelerated = solve(strategy, 4, accelerated);
+    std::cout << "strategy " << to_string(strategy) << ": " << plain << " iterations plain, "
+              << accelerated << " with Anderson depth 4 (full Newton: " << full_iterations << ")\n";
+    CHECK((u_plain - reference).norm() < 1e-8 * reference.norm());
+    CHECK((u_accelerated - reference).norm() < 1e-8 * reference.norm());
+    CHECK(accelerated < plain);
   }
 }
 

@@ -177,6 +177,10 @@ class RevMaterial final : public fem::MaterialModel {
   /// thread seconds of the points evaluated in this process, in the DEM and in the tangent.
   struct Timing {
     double evaluate_wall_s = 0.0, dem_thread_s = 0.0, tangent_thread_s = 0.0;
+    /// evaluate() calls (every Newton iterate, line-search trial and cut attempt) and the DEM
+    /// steps of all points in them (every point, wherever it was evaluated: the same count for
+    /// any placement).
+    std::uint64_t evaluations = 0, dem_steps = 0;
   };
   const Timing& timing() const { return timing_; }
 

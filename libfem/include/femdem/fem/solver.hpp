@@ -46,6 +46,12 @@ struct NewtonOptions {
   double grow_factor = 1.5;         ///< dt *= grow_factor after an easy increment
   int easy_iterations = 4;          ///< an increment with at most this many is easy
   double min_step_fraction = 1e-4;  ///< smallest dt relative to the nominal one
+  /// A trial step whose |R| / reference is at most this is taken without halving even if |R|
+  /// grew (0: every trial must not increase |R|). For a noisy material response (the DEM REV):
+  /// near its noise floor whether |R| falls is chance, and each halving is one more evaluation
+  /// of every material point; the line search then only guards against the large growth of a
+  /// diverging correction. Set it at or below stall_accept, where the cycling policy takes over.
+  double line_search_floor = 0.0;
   /// Cycling policy (0: off): an attempt whose |R| has not fallen below stall_decrease times its
   /// best value of the attempt for stall_iterations consecutive iterations is cycling — with a
   /// noisy material response (the DEM REV) Newton can wander at the noise level forever — and
@@ -57,6 +63,13 @@ struct NewtonOptions {
   /// accepted at its noise floor instead of cut (0: never). The increment report says so
   /// (IncrementReport::accepted_at_floor).
   double stall_accept = 0.0;
+  /// Anderson acceleration of the corrections within an increment attempt (0: off): each
+  /// correction is combined with the last `anderson_depth` ones (anderson_accelerator.hpp), at
+  /// no extra material evaluation. For tangents that are not the consistent one (the REV's
+  /// elastic tangent, the modified and initial strategies), whose Newton converges linearly.
+  /// Off in path-controlled increments (the bordered system's tau is not part of the history);
+  /// the history restarts whenever the line search shortens a step.
+  int anderson_depth = 0;
   std::ostream* log = nullptr;  ///< per-iteration report if set
   /// Called after each Newton iteration (also the converged or the last one) with its report.
   std::function<void(const IterationReport&)> on_iteration;
@@ -70,6 +83,8 @@ struct IterationReport {
   double reference_force = 0.0;
   double energy_norm = 0.0;
   double step = 1.0;
+  /// Anderson acceleration changed this iteration's correction (NewtonOptions::anderson_depth).
+  bool accelerated = false;
   /// Wall-clock seconds spent on this iteration's assembly (material + element loops),
   /// factorization (0 when the previous one was reused) and triangular solves.
   /// analysis_seconds: the symbolic analysis (METIS ordering), done once per stage.
