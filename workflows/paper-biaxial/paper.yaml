@@ -35,8 +35,9 @@ law:
 # at every step down to 1.5e-6 of the nominal one; increments 357-416 ran with 8e-2.
 # line_search_floor 0.08 (14 Dec 2026, after the recorded run): a line-search trial at |R|/ref
 # <= 0.08 is taken without halving; from the checkpoint at 1.1 % to 2.0 % 335 s against 513 s,
-# 99 REV evaluations against 150, q/sigma2 at 2.0 % 1.5803 against 1.5813; before the peak no
-# trial is halved and nothing changes (docs/benchmarks.md, "Newton at the noise floor").
+# 99 REV evaluations against 150, q/sigma2 at 2.0 % 1.5803 against 1.5813; from 2.4 % to 2.8 %
+# the same time per increment; before the peak no trial is halved and nothing changes
+# (docs/benchmarks.md, "Newton at the noise floor").
 newton: {strategy: full, residual_tolerance: 4.0e-2, max_iterations: 30, stall_iterations: 4, stall_accept: 0.12, line_search: true, line_search_floor: 0.08}
 # Path following (docs/couple.md) is off: with the lateral control (increments 21-100 of the
 # run in out-paper/) the increments after the peak were small in the top's displacement (the
