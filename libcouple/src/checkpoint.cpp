@@ -163,6 +163,7 @@ void write_checkpoint(const std::filesystem::path& out_dir, const Checkpoint& c)
     w.attribute("path_next", s.path_next);
     w.attribute("path_ending", s.path_ending ? 1 : 0);
     w.attribute("stage_increments", s.stage_increments);
+    w.attribute("last_accepted_at_floor", s.last_accepted_at_floor ? 1 : 0);
     w.attribute("factorized_tangent_size", static_cast<double>(s.factorized_tangent.size()));
     if (!s.factorized_tangent.empty())
       w.doubles("factorized_tangent", s.factorized_tangent, s.factorized_tangent.size(), 0);
@@ -225,6 +226,8 @@ std::optional<Checkpoint> read_latest_checkpoint(const std::filesystem::path& ou
   if (!(stage_increments >= 0 && stage_increments <= 1e9))
     throw std::runtime_error(r.path().string() + ": attribute 'stage_increments': expected 0..1e9");
   s.stage_increments = static_cast<int>(stage_increments);
+  // Written since newton.stall_iterations_at_floor exists; absent: as after a converged increment.
+  s.last_accepted_at_floor = r.attribute_or("last_accepted_at_floor", 0.0) != 0;
   const std::size_t tangent_size = count_attribute(r, "factorized_tangent_size", 1e12);
   if (tangent_size > 0) s.factorized_tangent = r.doubles("factorized_tangent", tangent_size, 0);
   if (!std::isfinite(c.wall_s) || !std::isfinite(s.time) || !std::isfinite(s.predictor_dt))

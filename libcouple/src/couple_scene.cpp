@@ -221,7 +221,7 @@ BiaxialScene parse_biaxial_scene(const YAML::Node& root, const std::filesystem::
     c.keys(n, "newton",
            {"strategy", "residual_tolerance", "absolute_tolerance", "max_iterations", "line_search",
             "cut_factor", "min_step_fraction", "stall_iterations", "stall_accept", "anderson_depth",
-            "line_search_floor"});
+            "line_search_floor", "stall_iterations_at_floor", "easy_iterations", "grow_factor"});
     try {
       s.newton.strategy =
           fem::newton_strategy_from_string(c.get<std::string>(n, "newton.", "strategy", "full"));
@@ -238,10 +238,24 @@ BiaxialScene parse_biaxial_scene(const YAML::Node& root, const std::filesystem::
     s.newton.cut_factor = c.positive(n, "newton.", "cut_factor", s.newton.cut_factor);
     s.newton.min_step_fraction =
         c.positive(n, "newton.", "min_step_fraction", s.newton.min_step_fraction);
+    s.newton.easy_iterations =
+        c.get<int>(n, "newton.", "easy_iterations", s.newton.easy_iterations);
+    if (s.newton.easy_iterations < 0 || s.newton.easy_iterations > 1000)
+      c.fail("newton.easy_iterations", "expected 0 .. 1000");
+    s.newton.grow_factor = c.number(n, "newton.", "grow_factor", s.newton.grow_factor);
+    if (!(s.newton.grow_factor >= 1.0) || !std::isfinite(s.newton.grow_factor))
+      c.fail("newton.grow_factor", "expected a number >= 1");
     s.newton.stall_iterations =
         c.get<int>(n, "newton.", "stall_iterations", s.newton.stall_iterations);
     if (s.newton.stall_iterations < 0 || s.newton.stall_iterations > 1000)
       c.fail("newton.stall_iterations", "expected 0 (off) .. 1000");
+    s.newton.stall_iterations_at_floor =
+        c.get<int>(n, "newton.", "stall_iterations_at_floor", s.newton.stall_iterations_at_floor);
+    if (s.newton.stall_iterations_at_floor < 0 || s.newton.stall_iterations_at_floor > 1000)
+      c.fail("newton.stall_iterations_at_floor", "expected 0 (as stall_iterations) .. 1000");
+    if (s.newton.stall_iterations_at_floor > 0 && s.newton.stall_iterations == 0)
+      c.fail("newton.stall_iterations_at_floor",
+             "needs the cycling policy on (newton.stall_iterations >= 1)");
     if (n["stall_accept"])
       s.newton.stall_accept = c.positive(n, "newton.", "stall_accept", s.newton.stall_accept);
     if (n["line_search_floor"])

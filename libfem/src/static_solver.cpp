@@ -148,6 +148,9 @@ struct StaticSolver::Impl {
   double path_nominal = 0.0, path_next = 0.0;
   bool path_ending = false;
   int stage_increments = 0;
+  // The last converged increment ended at the noise floor: the next one stalls sooner
+  // (NewtonOptions::stall_iterations_at_floor).
+  bool last_accepted_at_floor = false;
   // The attempt in progress: the constraint c . (w - u) = dl (c over every DOF, zero on the
   // extra fields), and the tau it converged to.
   Eigen::VectorXd control;
@@ -746,6 +749,9 @@ struct StaticSolver::Impl {
       double best_residual = std::numeric_limits<double>::infinity();
       AndersonAccelerator accelerator(by_path ? 0 : options.anderson_depth);
       int since_best = 0;  // iterations since |R| last fell below stall_decrease x the best
+      const int stall_window = last_accepted_at_floor && options.stall_iterations_at_floor > 0
+                                   ? options.stall_iterations_at_floor
+                                   : options.stall_iterations;
       for (int it = 0;; ++it) {
         IterationReport ir;
         ir.iteration = it;
@@ -777,7 +783,7 @@ struct StaticSolver::Impl {
         if (ir.residual_norm < options.stall_decrease * best_residual) {
           best_residual = ir.residual_norm;
           since_best = 0;
-        } else if (options.stall_iterations > 0 && ++since_best >= options.stall_iterations) {
+        } else if (options.stall_iterations > 0 && ++since_best >= stall_window) {
           report.history.push_back(ir);
           if (ir.residual_norm <= options.stall_accept * ir.reference_force && constraint_ok) {
             // At the noise floor of the material response, and close enough: accepted.
@@ -790,8 +796,10 @@ struct StaticSolver::Impl {
           log(ir, false);
           return fail(AttemptFailure::cycling, &ir, &R,
                       "|R| not below " + std::to_string(options.stall_decrease) +
-                          " x its best for " + std::to_string(options.stall_iterations) +
-                          " iterations (stall_iterations)");
+                          " x its best for " + std::to_string(stall_window) +
+                          (stall_window == options.stall_iterations
+                               ? " iterations (stall_iterations)"
+                               : " iterations (stall_iterations_at_floor)"));
         }
         if (it > 2 &&
             ir.residual_norm > 1e10 * std::max(report.history[0].residual_norm, ir.reference_force))
@@ -1134,6 +1142,7 @@ void StaticSolver::run_stage(const Stage& stage, const IncrementCallback& on_con
     m.path_nominal = m.path_next = 0.0;
     m.path_ending = false;
     m.stage_increments = 0;
+    m.last_accepted_at_floor = false;
   }
   const PathFollowing& path = stage.path_following;
   const bool path_following = path.control != PathControl::none;
@@ -1242,6 +1251,7 @@ void StaticSolver::run_stage(const Stage& stage, const IncrementCallback& on_con
       report.control_increment = control_increment;
       m.stage_cuts = 0;
       m.failed_attempts.clear();
+      m.last_accepted_at_floor = report.accepted_at_floor;
       // The next step size is decided before the callback, so that a state() taken there
       // continues with it.
       const bool easy = report.iterations <= m.options.easy_iterations;
@@ -1323,6 +1333,7 @@ SolverState StaticSolver::state() const {
   s.path_next = m.path_next;
   s.path_ending = m.path_ending;
   s.stage_increments = m.stage_increments;
+  s.last_accepted_at_floor = m.last_accepted_at_floor;
   if (m.options.strategy == NewtonStrategy::initial && m.factorized && m.K.nonZeros() > 0)
     s.factorized_tangent.assign(m.K.valuePtr(), m.K.valuePtr() + m.K.nonZeros());
   return s;
@@ -1376,6 +1387,7 @@ void StaticSolver::set_state(const SolverState& s) {
   m.path_next = s.path_next;
   m.path_ending = s.path_ending;
   m.stage_increments = s.stage_increments;
+  m.last_accepted_at_floor = s.last_accepted_at_floor;
   m.resume_tangent = s.factorized_tangent;
   m.resume_pending = !s.stage_name.empty();
 }

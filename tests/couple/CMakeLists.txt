@@ -113,6 +113,13 @@ add_test(NAME couple.bench_line_search_floor_smoke
     test $(wc -l < $d/floor.csv) -eq 6 && echo 'floor benchmark: 5 variants written'")
 set_tests_properties(couple.bench_line_search_floor_smoke PROPERTIES TIMEOUT 300 LABELS workflow
   PASS_REGULAR_EXPRESSION "floor benchmark: 5 variants written")
+# The stall_iterations_at_floor benchmark (bench/couple/stall_at_floor.sh), one round on the
+# noisy peak and its FROM mode from a checkpoint of the tiny scene: it runs and writes its rows.
+add_test(NAME couple.bench_stall_at_floor_smoke
+  COMMAND sh -c "set -u; d=${CMAKE_CURRENT_BINARY_DIR}/bench-stall; rm -rf $d.from;     FEMDEM_TEST_KILL_IN_CHECKPOINT=2 $<TARGET_FILE:femdem> run --scene ${data}/tiny.yaml --out $d.from --quiet > /dev/null 2>&1;     grep -q '^increment = 1$' $d.from/checkpoints/manifest.txt || exit 1;     env BIN=$<TARGET_FILE_DIR:femdem> SMALL=${data}/noisy_peak.yaml FROM=$d.from FROM_SCENE=${data}/tiny.yaml FROM_SECONDS=120 \
+      sh ${PROJECT_SOURCE_DIR}/bench/couple/stall_at_floor.sh $d 1 || exit 1;     test $(wc -l < $d/stall.csv) -eq 3 && test $(wc -l < $d/from.csv) -eq 3 &&     echo 'stall benchmark: 2 variants and 2 resumed increments written'")
+set_tests_properties(couple.bench_stall_at_floor_smoke PROPERTIES TIMEOUT 300 LABELS workflow
+  PASS_REGULAR_EXPRESSION "stall benchmark: 2 variants and 2 resumed increments written")
 # The same with the condensed tangent: the request carries the tangent kind to femdem-rev. Its
 # two parts run one after the other, each on 2 threads (REV_THREADS: femdem-rev --threads).
 add_test(NAME couple.cosim_condensed_files_equal_in_process
@@ -171,6 +178,18 @@ add_test(NAME couple.line_search_floor
     echo \"line-search floor: completed to 1.2 %, $on REV evaluations against $off\"")
 set_tests_properties(couple.line_search_floor PROPERTIES TIMEOUT 300
   PASS_REGULAR_EXPRESSION "line-search floor: completed")
+
+# newton.stall_iterations_at_floor (docs/couple.md, "Newton at the noise floor"): fewer REV
+# evaluations on the noisy peak, the same run until the first increment at the floor, and the
+# window carried by the checkpoint (tests/couple/stall_at_floor.sh says how). h5py removes the
+# attribute to make an older checkpoint.
+if(FEMDEM_PLOT_PYTHON_OK)
+  add_test(NAME couple.stall_iterations_at_floor
+    COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/stall_at_floor.sh $<TARGET_FILE:femdem>
+            ${FEMDEM_PLOT_PYTHON} ${data}/noisy_peak.yaml ${CMAKE_CURRENT_BINARY_DIR}/stall-at-floor)
+  set_tests_properties(couple.stall_iterations_at_floor PROPERTIES TIMEOUT 300 LABELS restart
+    PASS_REGULAR_EXPRESSION "resumed = uninterrupted")
+endif()
 
 # A run whose history.csv predates the accepted_at_floor column and whose timing.csv predates
 # the evaluations / dem_steps columns (simulated: killed inside its 2nd checkpoint write, the

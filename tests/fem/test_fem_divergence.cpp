@@ -6,6 +6,8 @@
 
 #include <cmath>
 #include <iostream>
+#include <limits>
+#include <numeric>
 
 #include "fem_test_support.hpp"
 
@@ -340,6 +342,94 @@ TEST_CASE("the line-search floor: no halving at the noise floor, halving above i
   CHECK(below.halvings > 0);
   // The same solution to the noise level (P noise 5e-3 of a stress of order 1).
   CHECK((above.u - insist.u).norm() <= 2e-2 * insist.u.norm());
+}
+
+TEST_CASE("stall_iterations_at_floor: a shorter window after an increment at the noise floor",
+          "[fem][divergence][cycling]") {
+  // The noisy law, a tolerance below its noise: every increment ends accepted at the floor.
+  // With stall_iterations_at_floor = 2 the first increment still waits stall_iterations = 6
+  // iterations without decrease (nothing says yet that the floor is there); every later one
+  // stops 2 iterations after its best. The solution is the same to the noise level, and a
+  // restart from state() carries the window (SolverState::last_accepted_at_floor).
+  const Mesh mesh = make_rectangle_mesh({1.0, 1.0, 2, 2, ElementType::Q4, {}});
+  NewtonOptions options;
+  options.residual_tolerance = 1e-12;
+  options.absolute_tolerance = 1e-14;
+  options.max_iterations = 40;
+  options.line_search = false;
+  options.stall_iterations = 6;
+  options.stall_accept = 2e-2;
+  const Stage stage = vertical_compression(-0.01, 6);
+  struct Run {
+    std::vector<int> iterations, since_best;  // per increment
+    int at_floor = 0;
+    Eigen::VectorXd u;
+    SolverState after_third;
+  };
+  // Iterations from the attempt's best |R| (the last one below stall_decrease x the best
+  // before it) to its end: the window the cycling policy applied.
+  auto since_best = [&](const IncrementReport& r) {
+    double best = std::numeric_limits<double>::infinity();
+    int since = 0;
+    for (const IterationReport& ir : r.history) {
+      if (ir.residual_norm < options.stall_decrease * best) {
+        best = ir.residual_norm;
+        since = 0;
+      } else {
+        ++since;
+      }
+    }
+    return since;
+  };
+  auto run = [&](int at_floor_window, const SolverState* restart) {
+    NewtonOptions o = options;
+    o.stall_iterations_at_floor = at_floor_window;
+    StaticSolver solver(mesh, Kinematics::small,
+                        {{"domain", test::material(std::make_shared<NoisyLaw>(1e-4))}}, o);
+    if (restart) solver.set_state(*restart);
+    Run result;
+    solver.run_stage(stage, [&](const IncrementReport& r) {
+      result.iterations.push_back(r.iterations);
+      result.since_best.push_back(since_best(r));
+      result.at_floor += r.accepted_at_floor ? 1 : 0;
+      if (r.increment == 3) result.after_third = solver.state();
+    });
+    result.u = solver.displacement();
+    return result;
+  };
+  const Run wait = run(0, nullptr), quick = run(2, nullptr);
+  auto sum = [](const std::vector<int>& v) { return std::accumulate(v.begin(), v.end(), 0); };
+  std::cout << "stall_iterations_at_floor: 6 increments, " << sum(wait.iterations)
+            << " iterations with the window 6 throughout, " << sum(quick.iterations)
+            << " with 2 after the first at the floor\n";
+  REQUIRE(wait.iterations.size() == 6);
+  REQUIRE(quick.iterations.size() == 6);
+  CHECK(wait.at_floor == 6);
+  CHECK(quick.at_floor == 6);
+  // The first increment: the same attempt, the full window.
+  CHECK(quick.iterations[0] == wait.iterations[0]);
+  CHECK(quick.since_best[0] == 6);
+  for (std::size_t k = 0; k < 6; ++k) {
+    CHECK(wait.since_best[k] == 6);
+    if (k > 0) CHECK(quick.since_best[k] == 2);
+  }
+  CHECK(sum(quick.iterations) + 4 * 5 <= sum(wait.iterations));
+  // The same solution to the noise level (P noise 5e-3 of a stress of order 1).
+  CHECK((quick.u - wait.u).norm() <= 2e-2 * wait.u.norm());
+
+  // Restart after the third increment: the rest is the uninterrupted run's, bit for bit. With
+  // the flag cleared (a checkpoint from before it existed) the fourth increment waits 6 again.
+  REQUIRE(quick.after_third.last_accepted_at_floor);
+  const Run resumed = run(2, &quick.after_third);
+  REQUIRE(resumed.iterations.size() == 3);
+  for (std::size_t k = 0; k < 3; ++k) CHECK(resumed.iterations[k] == quick.iterations[k + 3]);
+  CHECK(resumed.u == quick.u);
+  SolverState cleared = quick.after_third;
+  cleared.last_accepted_at_floor = false;
+  const Run from_cleared = run(2, &cleared);
+  REQUIRE(from_cleared.since_best.size() == 3);
+  CHECK(from_cleared.since_best[0] == 6);
+  CHECK(from_cleared.since_best[1] == 2);
 }
 
 TEST_CASE("the advice names the line search when the first correction made |R| grow without it",

@@ -63,6 +63,13 @@ struct NewtonOptions {
   /// accepted at its noise floor instead of cut (0: never). The increment report says so
   /// (IncrementReport::accepted_at_floor).
   double stall_accept = 0.0;
+  /// With the cycling policy on (0: stall_iterations for every increment): the window of the
+  /// increment that follows one accepted at the noise floor. There the floor is known to be
+  /// reached, and the iterations that creep down by a few per cent each (a linearly converging
+  /// tangent against a noisy response) are evaluations of every material point that change the
+  /// solution by less than the noise. The window goes back to stall_iterations after an
+  /// increment that converged to the tolerance. Resets at the start of a stage.
+  int stall_iterations_at_floor = 0;
   /// Anderson acceleration of the corrections within an increment attempt (0: off): each
   /// correction is combined with the last `anderson_depth` ones (anderson_accelerator.hpp), at
   /// no extra material evaluation. For tangents that are not the consistent one (the REV's
@@ -132,6 +139,8 @@ struct SolverState {
   double path_nominal = 0.0, path_next = 0.0;
   bool path_ending = false;
   int stage_increments = 0;
+  /// The last converged increment was accepted at the noise floor (stall_iterations_at_floor).
+  bool last_accepted_at_floor = false;
   /// NewtonStrategy::initial only: the values of the matrix factorized at the stage's first
   /// iteration, reused by every later increment (empty otherwise).
   std::vector<double> factorized_tangent;
