@@ -38,7 +38,13 @@ law:
 # 99 REV evaluations against 150, q/sigma2 at 2.0 % 1.5803 against 1.5813; from 2.4 % to 2.8 %
 # the same time per increment; before the peak no trial is halved and nothing changes
 # (docs/benchmarks.md, "Newton at the noise floor").
-newton: {strategy: full, residual_tolerance: 4.0e-2, max_iterations: 30, stall_iterations: 4, stall_accept: 0.12, line_search: true, line_search_floor: 0.08}
+# stall_iterations_at_floor 2 (14 Dec 2026): after an increment accepted at the floor the next
+# one is accepted there after 2 iterations without decrease instead of 4; from the checkpoint at
+# 2.4 % 1.9 times the pace in strain (12 increments to 3.35 % against 5 to 2.9 % in 900 s), half
+# the DEM steps per 0.1 %, q/sigma2 within the other settings' spread; no increment is at the
+# floor before 1.7 %, so nothing changes before (stall_iterations 2 throughout would lower the
+# peak by 1.4 %).
+newton: {strategy: full, residual_tolerance: 4.0e-2, max_iterations: 30, stall_iterations: 4, stall_accept: 0.12, line_search: true, line_search_floor: 0.08, stall_iterations_at_floor: 2}
 # Path following (docs/couple.md) is off: with the lateral control (increments 21-100 of the
 # run in out-paper/) the increments after the peak were small in the top's displacement (the
 # specimen widened at an almost fixed top, tau went back 4 times by < 1e-4 relative), 0.016 %
