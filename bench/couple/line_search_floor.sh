@@ -30,16 +30,7 @@ variant() {  # round scene-name scene-file variant-name extra-newton-keys [sed f
   "$bin/femdem" run --scene "$dir.yaml" --out "$dir" --threads 2 --quiet > "$dir.log" 2>&1
   end=$(date +%s.%N)
   wall=$(awk "BEGIN { printf \"%.2f\", $end - $start }")
-  /usr/bin/python3 - "$dir" "$round,$name,$label,$wall" >> "$csv" <<'PY'
-import csv, sys
-d, head = sys.argv[1], sys.argv[2]
-h = list(csv.DictReader(open(d + "/history.csv")))[1:]
-t = list(csv.DictReader(open(d + "/timing.csv")))
-print(",".join([head, str(len(h)), str(sum(int(r["newton_iterations"]) for r in h)),
-                str(sum(int(r["evaluations"]) for r in t)), str(sum(int(r["dem_steps"]) for r in t)),
-                "%.4f" % max(float(r["q_over_s2"]) for r in h), h[-1]["eps11"],
-                "%.4f" % float(h[-1]["q_over_s2"])]))
-PY
+  /usr/bin/python3 "$here/run_summary.py" "$dir" "$round,$name,$label,$wall" >> "$csv"
   tail -1 "$csv"
 }
 small=${SMALL:-$root/bench/couple/floor-2x4.yaml}

@@ -26,19 +26,6 @@ echo "round,scene,variant,wall_s,increments,newton_iterations,at_floor,evaluatio
 # paper.yaml's keys (repeated so that the comparison stays the same when paper.yaml changes).
 newton="strategy: full, residual_tolerance: 4.0e-2, max_iterations: 30, stall_iterations: 4, stall_accept: 0.12, line_search: true, line_search_floor: 0.08"
 quick=", stall_iterations_at_floor: 2"
-summary() {  # run-dir head-of-row
-  /usr/bin/python3 - "$1" "$2" <<'PY'
-import csv, sys
-d, head = sys.argv[1], sys.argv[2]
-h = list(csv.DictReader(open(d + "/history.csv")))[1:]
-t = list(csv.DictReader(open(d + "/timing.csv")))
-print(",".join([head, str(len(h)), str(sum(int(r["newton_iterations"]) for r in h)),
-                str(sum(int(r["accepted_at_floor"]) for r in h)),
-                str(sum(int(r["evaluations"]) for r in t)), str(sum(int(r["dem_steps"]) for r in t)),
-                "%.4f" % max(float(r["q_over_s2"]) for r in h), h[-1]["eps11"],
-                "%.4f" % float(h[-1]["q_over_s2"])]))
-PY
-}
 small=${SMALL:-$root/bench/couple/floor-2x4.yaml}
 round=1
 while [ "$round" -le "$rounds" ]; do
@@ -50,7 +37,8 @@ while [ "$round" -le "$rounds" ]; do
     start=$(date +%s.%N)
     "$bin/femdem" run --scene "$dir.yaml" --out "$dir" --threads 2 --quiet > "$dir.log" 2>&1
     end=$(date +%s.%N)
-    summary "$dir" "$round,floor-2x4,$label,$(awk "BEGIN { printf \"%.2f\", $end - $start }")" >> "$csv"
+    /usr/bin/python3 "$here/run_summary.py" "$dir" \
+      "$round,floor-2x4,$label,$(awk "BEGIN { printf \"%.2f\", $end - $start }")" --at-floor >> "$csv"
     tail -1 "$csv"
   done
   round=$((round + 1))
