@@ -55,23 +55,6 @@ if [ -n "${FROM:-}" ]; then
       > "$out/from-$label.log" 2>&1 &
   done
   wait
-  /usr/bin/python3 - "$out" "$FROM" <<'PY'
-import csv, sys
-out, start_dir = sys.argv[1], sys.argv[2]
-manifest = dict(l.split(" = ", 1) for l in open(start_dir + "/checkpoints/manifest.txt")
-                if " = " in l and not l.startswith("#"))
-start = int(manifest["increment"])
-with open(out + "/from.csv", "w") as f:
-    f.write("variant,increment,eps11,q_over_s2,newton_iterations,accepted_at_floor,increment_s,evaluations,dem_steps\n")
-    for label in ("floor", "floor-quick"):
-        d = out + "/from-" + label
-        h = {r["increment"]: r for r in csv.DictReader(open(d + "/history.csv"))}
-        for t in csv.DictReader(open(d + "/timing.csv")):
-            if int(t["increment"]) <= start: continue
-            r = h[t["increment"]]
-            f.write(",".join([label, t["increment"], r["eps11"], r["q_over_s2"], r["newton_iterations"],
-                              r["accepted_at_floor"], t["increment_s"], t["evaluations"], t["dem_steps"]]) + "\n")
-print("from increment %d of %s: wrote %s/from.csv" % (start, start_dir, out))
-PY
+  /usr/bin/python3 "$here/resumed_rows.py" "$out" "$FROM" variant from- floor floor-quick
 fi
 echo "wrote $csv"

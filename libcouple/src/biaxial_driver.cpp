@@ -167,6 +167,10 @@ BiaxialSummary run_biaxial(const BiaxialScene& scene, const std::filesystem::pat
   law.sigma2 = scene.sigma2;
   law.frame << 0.0, 1.0, 1.0, 0.0;
   law.threads = scene.threads;
+  // The loading time step, always explicit: a restart then drives every REV with the scene's
+  // step whatever step its checkpointed state carries. (Every initial REV has the base's: the
+  // seeds share its configuration, and weakening keeps it.)
+  law.loading_time_step = scene.time_step_scale * rev.time_step;
   auto domain = std::make_shared<RevMaterial>(revs, law);
   // Where the points are evaluated: here, femdem-rev processes or MPI ranks (docs/cosim.md).
   domain->set_exchange(exchange_for("domain", revs, law));
@@ -213,6 +217,9 @@ BiaxialSummary run_biaxial(const BiaxialScene& scene, const std::filesystem::pat
   log << "mesh: " << scene.nx << " x " << scene.ny << " Q8, " << mesh.point_count()
       << " Gauss points (REVs); tangent " << to_string(law.tangent) << ", Newton "
       << fem::to_string(newton.strategy) << ", threads " << domain->options().threads << "\n";
+  if (scene.time_step_scale != 1.0)
+    log << "REV loading time step: " << scene.time_step_scale << " x the preparation's ("
+        << law.loading_time_step << ")\n";
 
   // 3. The stage: bottom on rollers, lower-left corner fixed horizontally, top moved down,
   //    lateral follower pressure sigma2.

@@ -183,7 +183,12 @@ BiaxialScene parse_biaxial_scene(const YAML::Node& root, const std::filesystem::
     if (s.increments < 1) c.fail("loading.increments", "expected >= 1");
   }
   if (const YAML::Node law = root["law"]) {
-    c.keys(law, "law", {"inertial_number", "tangent", "perturbation", "relaxation"});
+    c.keys(law, "law",
+           {"inertial_number", "tangent", "perturbation", "relaxation", "time_step_scale"});
+    // (0, 2]: the range of dem-run --time-step-scale; at 2 x the default dt_fraction 0.2 the
+    // loading step is 0.4 sqrt(m_min / max(kn, 3 kt)), as far as the DEM studies went.
+    s.time_step_scale = c.positive(law, "law.", "time_step_scale", s.time_step_scale);
+    if (s.time_step_scale > 2.0) c.fail("law.time_step_scale", "expected a number in (0, 2]");
     s.law.inertial_number = c.positive(law, "law.", "inertial_number", s.law.inertial_number);
     if (s.law.inertial_number > 0.1) c.fail("law.inertial_number", "expected <= 0.1");
     try {

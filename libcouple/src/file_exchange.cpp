@@ -70,6 +70,7 @@ void write_law(h5::Writer& w, const RevLawOptions& law) {
   w.attribute("tangent_kind", static_cast<double>(static_cast<int>(law.tangent)));
   w.attribute("perturbation", law.perturbation);
   w.attribute("max_increment", law.max_increment);
+  w.attribute("loading_time_step", law.loading_time_step);
   w.doubles("frame", flat(law.frame), 4, 0);
 }
 
@@ -98,6 +99,9 @@ RevLawOptions read_law(const h5::Reader& r) {
   law.tangent = static_cast<TangentKind>(static_cast<int>(bounded(r, "tangent_kind", 0, 2, true)));
   law.perturbation = bounded(r, "perturbation", 1e-300, 1.0);
   law.max_increment = bounded(r, "max_increment", 1e-300, 1e300);
+  // Absent in a request of an older femdem: 0, each state's own time step (what it meant then).
+  if (r.has_attribute("loading_time_step"))
+    law.loading_time_step = bounded(r, "loading_time_step", 0.0, 1e300);
   const std::vector<double> q = r.doubles("frame", 4, 0);
   law.frame << q[0], q[1], q[2], q[3];
   // F_rev = Q F Q^T must be a rotation of F: a non-finite or non-orthogonal Q would hand the REV
@@ -406,7 +410,7 @@ void FileExchange::plan_from(const std::vector<dem::RevState>& states) {
   for (const dem::RevState& state : states) {
     // F in the FEM frame: F_rev = Q F Q^T.
     converged_F_.push_back(law_.frame.transpose() * dem::deformation_gradient(state) * law_.frame);
-    time_step_.push_back(state.time_step);
+    time_step_.push_back(loading_time_step(state, law_));
     grains_.push_back(static_cast<double>(state.size()));
   }
 }

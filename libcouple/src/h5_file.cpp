@@ -59,6 +59,10 @@ double Reader::attribute_or(const char* name, double absent) const {
   return H5Aexists(file_.get(), name) > 0 ? attribute(name) : absent;
 }
 
+bool Reader::has_attribute(const char* name) const {
+  return H5Aexists(file_.get(), name) > 0;
+}
+
 std::string Reader::string_attribute(const char* name) const {
   if (H5Aexists(file_.get(), name) <= 0)
     throw error(path_, std::string("missing attribute '") + name + "'");

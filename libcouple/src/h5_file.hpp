@@ -35,6 +35,7 @@ class Reader {
   double attribute(const char* name) const;
   /// The attribute, or `absent` when the file has none of that name (added in a later writer).
   double attribute_or(const char* name, double absent) const;
+  bool has_attribute(const char* name) const;
   std::string string_attribute(const char* name) const;
   /// Dataset as a flat array; `columns` (if > 0) must match its second dimension.
   std::vector<double> doubles(const char* name, std::size_t rows, std::size_t columns) const;

@@ -50,6 +50,10 @@ DriveSteps drive_steps(double change, double time_step, const RevLawOptions& opt
   return steps;
 }
 
+double loading_time_step(const dem::RevState& start, const RevLawOptions& options) {
+  return options.loading_time_step > 0.0 ? options.loading_time_step : start.time_step;
+}
+
 DrivePlan plan_drive(const dem::RevState& start, const Eigen::Matrix2d& F_target,
                      const RevLawOptions& options) {
   const Eigen::Matrix2d F_n = dem::deformation_gradient(start);
@@ -59,7 +63,7 @@ DrivePlan plan_drive(const dem::RevState& start, const Eigen::Matrix2d& F_target
   const double change = svd.singularValues()(0);
   DrivePlan plan;
   plan.duration = change / options.inertial_number;
-  plan.relax_cap = drive_steps(change, start.time_step, options).relax_cap;
+  plan.relax_cap = drive_steps(change, loading_time_step(start, options), options).relax_cap;
   return plan;
 }
 
@@ -70,9 +74,18 @@ PointResponse drive_rev(dem::Rev& rev, const dem::RevState& start, const Eigen::
 
 PointResponse drive_rev(dem::Rev& rev, const dem::RevState& start, const Eigen::Matrix2d& F_target,
                         const DrivePlan& plan, const RevLawOptions& options) {
-  rev.set_state(start);
+  const double time_step = loading_time_step(start, options);
+  if (time_step != start.time_step) {
+    // Only the first drive from a prepared REV takes this copy: the trial state keeps the
+    // loading time step, and so does every converged state after it.
+    dem::RevState restarted = start;
+    restarted.time_step = time_step;
+    rev.set_state(restarted);
+  } else {
+    rev.set_state(start);
+  }
   rev.deform_to(F_target, plan.duration);
-  const double deform_steps = std::max(1.0, std::ceil(plan.duration / start.time_step - 1e-9));
+  const double deform_steps = std::max(1.0, std::ceil(plan.duration / time_step - 1e-9));
   PointResponse r;
   r.relax_steps =
       rev.relax(options.unbalanced_tolerance, options.kinetic_tolerance, plan.relax_cap);
@@ -312,6 +325,9 @@ RevMaterial::RevMaterial(std::vector<dem::RevState> seeds, RevLawOptions options
   if (!(options_.inertial_number > 0.0))
     throw std::invalid_argument("RevMaterial: inertial number must be > 0");
   if (!(options_.sigma2 > 0.0)) throw std::invalid_argument("RevMaterial: sigma2 must be > 0");
+  if (!(options_.loading_time_step >= 0.0 && std::isfinite(options_.loading_time_step)))
+    throw std::invalid_argument(
+        "RevMaterial: loading_time_step must be >= 0 and finite (0: each REV's own)");
   const Eigen::Matrix2d qqt = options_.frame * options_.frame.transpose();
   if (!qqt.isApprox(Eigen::Matrix2d::Identity(), 1e-12))
     throw std::invalid_argument("RevMaterial: frame must be orthogonal");

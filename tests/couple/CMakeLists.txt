@@ -120,6 +120,20 @@ add_test(NAME couple.bench_stall_at_floor_smoke
       sh ${PROJECT_SOURCE_DIR}/bench/couple/stall_at_floor.sh $d 1 || exit 1;     test $(wc -l < $d/stall.csv) -eq 3 && test $(wc -l < $d/from.csv) -eq 3 &&     echo 'stall benchmark: 2 variants and 2 resumed increments written'")
 set_tests_properties(couple.bench_stall_at_floor_smoke PROPERTIES TIMEOUT 300 LABELS workflow
   PASS_REGULAR_EXPRESSION "stall benchmark: 2 variants and 2 resumed increments written")
+# The loading time step benchmark (bench/couple/time_step_scale.sh), one round of two scales on
+# the tiny scene and its FROM mode from a checkpoint of it: it runs, writes its rows, and the
+# larger step takes fewer DEM steps (column 9 of scale.csv).
+add_test(NAME couple.bench_time_step_scale_smoke
+  COMMAND sh -c "set -u; d=${CMAKE_CURRENT_BINARY_DIR}/bench-time-step; rm -rf $d.from; \
+    FEMDEM_TEST_KILL_IN_CHECKPOINT=2 $<TARGET_FILE:femdem> run --scene ${data}/tiny.yaml --out $d.from --quiet > /dev/null 2>&1; \
+    grep -q '^increment = 1$' $d.from/checkpoints/manifest.txt || exit 1; \
+    env BIN=$<TARGET_FILE_DIR:femdem> SMALL=${data}/tiny.yaml SCALES='1 1.5' FROM=$d.from FROM_SCENE=${data}/tiny.yaml FROM_SECONDS=120 \
+      sh ${PROJECT_SOURCE_DIR}/bench/couple/time_step_scale.sh $d 1 || exit 1; \
+    test $(wc -l < $d/scale.csv) -eq 3 && test $(wc -l < $d/from.csv) -eq 3 && \
+    awk -F, 'NR == 2 { a = \$9 } NR == 3 { b = \$9 } END { exit !(b < a) }' $d/scale.csv && \
+    echo 'time step benchmark: 2 scales and 2 resumed increments written'")
+set_tests_properties(couple.bench_time_step_scale_smoke PROPERTIES TIMEOUT 300 LABELS workflow
+  PASS_REGULAR_EXPRESSION "time step benchmark: 2 scales and 2 resumed increments written")
 # The same with the condensed tangent: the request carries the tangent kind to femdem-rev. Its
 # two parts run one after the other, each on 2 threads (REV_THREADS: femdem-rev --threads).
 add_test(NAME couple.cosim_condensed_files_equal_in_process

@@ -220,8 +220,22 @@ TEST_CASE("perturbation tangent agrees with the elastic one at small strain", "[
 TEST_CASE(
     "1x1 Q8 biaxial: Gauss-point stress = stand-alone REV replayed through the same F history",
     "[couple]") {
+  // Also with the REVs loaded at 1.5 x their preparation's time step (law.time_step_scale):
+  // the replay then starts from the REV with its time step scaled, as dem-run
+  // --time-step-scale does, and is driven with its own. That variant relaxes as the scenes of
+  // workflows/paper-biaxial/ do (fixed length, capped in proportion to the drive): with the
+  // tolerance-based stop the response jumps between Newton iterates (docs/couple.md) and this
+  // Newton at 1e-3 is cut below its minimum step at 0.23 % at either time step but the default.
+  const double time_step_scale = GENERATE(1.0, 1.5);
+  INFO("time step scale " << time_step_scale);
   RevLawOptions o = fast_options();
   o.frame << 0, 1, 1, 0;  // REV axis 1 = FEM y (vertical)
+  if (time_step_scale != 1.0) {
+    o.loading_time_step = time_step_scale * small_rev().time_step;
+    o.unbalanced_tolerance = o.kinetic_tolerance = 0.0;
+    o.max_relax_steps = 200;
+    o.relax_per_deform_step = 0.3;
+  }
   // The affine tangent: on this noisy 60-grain REV at I = 1e-2 the condensed one (the default)
   // stalls past the peak and the step is cut below its minimum (docs/couple.md §2).
   o.tangent = couple::TangentKind::elastic;
@@ -251,12 +265,15 @@ TEST_CASE(
   });
   REQUIRE(F_history.size() >= 3);  // step growth or cutting may change the count
   const Eigen::Matrix2d Q = o.frame;
+  RevLawOptions replay = o;
+  replay.loading_time_step = 0.0;
   for (std::size_t q = 0; q < 4; ++q) {
     dem::Rev rev(small_rev());
     dem::RevState state = small_rev();
+    state.time_step *= time_step_scale;
     for (std::size_t n = 0; n < F_history.size(); ++n) {
       const Eigen::Matrix2d F = F_history[n][q];
-      const couple::PointResponse r = couple::drive_rev(rev, state, Q * F * Q.transpose(), o);
+      const couple::PointResponse r = couple::drive_rev(rev, state, Q * F * Q.transpose(), replay);
       state = rev.state();
       const Eigen::Matrix2d P = couple::first_piola(o.sigma2 * Q.transpose() * r.sigma * Q, F);
       INFO("point " << q << " increment " << n << "\nP_fem\n"
@@ -268,6 +285,55 @@ TEST_CASE(
   // The REV was compressed vertically: sigma_yy more compressive than the lateral -sigma2.
   const Eigen::Matrix2d P = P_history.back()[0];
   CHECK(-P(1, 1) > 1.05 * o.sigma2);
+}
+
+// law.time_step_scale: the drive and the relaxation run at RevLawOptions::loading_time_step
+// whatever step the start state carries, the trial state keeps it, and the response is that of
+// the same state with its own time step set to it.
+TEST_CASE("loading time step: the drive from a prepared REV runs at the law's step", "[couple]") {
+  RevLawOptions o = fast_options();
+  o.relax_per_deform_step = 0.3;
+  const dem::RevState prepared = small_rev();
+  o.loading_time_step = 1.5 * prepared.time_step;
+  const Eigen::Matrix2d F = trial_F(1.0);
+  dem::Rev rev(prepared);
+  const couple::PointResponse loaded = couple::drive_rev(rev, prepared, F, o);
+  const dem::RevState trial = rev.state();
+  CHECK(trial.time_step == o.loading_time_step);
+  const couple::DrivePlan plan = couple::plan_drive(prepared, F, o);
+  CHECK(loaded.drive_steps ==
+        static_cast<std::uint64_t>(std::ceil(plan.duration / o.loading_time_step - 1e-9)));
+  CHECK(loaded.relax_steps <= plan.relax_cap);
+  CHECK(plan.relax_cap == static_cast<std::uint64_t>(0.3 * double(loaded.drive_steps)));
+
+  // Fewer DEM steps than at the prepared step: 1 / 1.5 of them, to the rounding of ceil.
+  RevLawOptions own = o;
+  own.loading_time_step = 0.0;
+  dem::Rev rev_own(prepared);
+  const couple::PointResponse at_prepared = couple::drive_rev(rev_own, prepared, F, own);
+  CHECK(std::abs(double(loaded.drive_steps) * 1.5 - double(at_prepared.drive_steps)) <= 1.5);
+
+  // The same bits as the state with its time step set to the loading one, driven with its own.
+  dem::RevState scaled = prepared;
+  scaled.time_step = o.loading_time_step;
+  dem::Rev rev_scaled(scaled);
+  const couple::PointResponse reference = couple::drive_rev(rev_scaled, scaled, F, own);
+  CHECK(loaded.sigma == reference.sigma);
+  CHECK(loaded.drive_steps == reference.drive_steps);
+  CHECK(loaded.relax_steps == reference.relax_steps);
+
+  // A second drive from the trial (now a converged state at the loading step) changes nothing
+  // of the step, with the law's step or with the state's own.
+  const Eigen::Matrix2d F2 = trial_F(2.0);
+  dem::Rev again(trial), again_own(trial);
+  const couple::PointResponse next = couple::drive_rev(again, trial, F2, o);
+  const couple::PointResponse next_own = couple::drive_rev(again_own, trial, F2, own);
+  CHECK(next.sigma == next_own.sigma);
+  CHECK(again.state().time_step == o.loading_time_step);
+
+  RevLawOptions negative = o;
+  negative.loading_time_step = -1.0;
+  CHECK_THROWS_AS(RevMaterial({prepared}, negative), std::invalid_argument);
 }
 
 // Hill-Mandel at one Gauss point: the macro work sum 1/2 (P_n + P_n+1) : (F_n+1 - F_n) (per unit

@@ -22,10 +22,12 @@ paper: out-paper/fig5.png out-paper/fig2-in-band.png out-paper/fig6.png
 out-%/history.csv: %.yaml $(FEMDEM)
 	$(FEMDEM) run --scene $< --out out-$* --threads $(THREADS)
 
-# The single REV (the one every Gauss point starts from) under the stand-alone biaxial path.
+# The single REV (the one every Gauss point starts from) under the stand-alone biaxial path, at
+# the scene's loading time step (law.time_step_scale, 1 where the scene has none).
+time_step_scale = $(or $(shell sed -n 's/^ *time_step_scale: *\([0-9.eE+-]*\).*/\1/p' $(1)),1)
 out-%/rev-biaxial.csv: out-%/history.csv
 	$(DEMRUN) --rev out-$*/rev.h5 --path biaxial --strain $(STRAIN_$*) --inertial-number 1e-3 \
-	  --output-every 0.0005 --csv $@
+	  --time-step-scale $(call time_step_scale,$*.yaml) --output-every 0.0005 --csv $@
 
 out-%/fig5.png: out-%/history.csv out-%/rev-biaxial.csv plot.py
 	$(PYTHON) plot.py out-$*

@@ -20,6 +20,11 @@ law:
   # (the band's REVs did not settle within 200); alone it did not get past 1.876 %, the line
   # search below did.
   relaxation: {unbalanced_tolerance: 0, kinetic_tolerance: 0, max_steps: 400, per_deform_step: 0.3}
+  # The REVs are loaded at 1.5 x the time step of their preparation (14 Dec 2026; docs/couple.md
+  # "The loading time step", docs/benchmarks.md "The REVs' loading time step"): 0.58 of the DEM
+  # steps on 2 x 4 Q8 / 400-grain REVs to 5 % with the peak 0.9 % lower (seed scatter 2.7 %);
+  # 2 lost the gain in Newton iterations and raised the peak 3.4 %.
+  time_step_scale: 1.5
 # Newton: the tolerance must sit above the REVs' relaxation noise in P(F) (docs/couple.md, the
 # rule tying the two). Before the peak 2e-2 is above it; after the peak the 400-grain REVs in
 # the band leave |R|/ref at 2e-2 .. 4e-2 whatever the step (measured: femdem run with
@@ -44,7 +49,12 @@ law:
 # the DEM steps per 0.1 %, q/sigma2 within the other settings' spread; no increment is at the
 # floor before 1.7 %, so nothing changes before (stall_iterations 2 throughout would lower the
 # peak by 1.4 %).
-newton: {strategy: full, residual_tolerance: 4.0e-2, max_iterations: 30, stall_iterations: 4, stall_accept: 0.12, line_search: true, line_search_floor: 0.08, stall_iterations_at_floor: 2}
+# stall_iterations_at_floor 1 (14 Dec 2026, with the loading time step above): the whole case in
+# 1890 s against 2408 s with 2 (0.78; 3.83e8 against 4.84e8 DEM steps), the peak identical, the
+# softening branch within the spread of the other settings; more cuts (48 against 3: an attempt
+# whose first non-decreasing iterate is above stall_accept is cut at once). On 2 x 4 Q8 to 5 %
+# 0.76 of the DEM steps (docs/benchmarks.md, "The REVs' loading time step").
+newton: {strategy: full, residual_tolerance: 4.0e-2, max_iterations: 30, stall_iterations: 4, stall_accept: 0.12, line_search: true, line_search_floor: 0.08, stall_iterations_at_floor: 1}
 # Path following (docs/couple.md) is off: with the lateral control (increments 21-100 of the
 # run in out-paper/) the increments after the peak were small in the top's displacement (the
 # specimen widened at an almost fixed top, tau went back 4 times by < 1e-4 relative), 0.016 %

@@ -1,4 +1,5 @@
-# The tiny scene with three distinct REVs (rev.seeds): point q gets seed 42 + q % 3.
+# The tiny scene with three distinct REVs (rev.seeds): point q gets seed 42 + q % 3; and the
+# REVs loaded at another time step than their preparation's (law.time_step_scale).
 geometry: {width: 0.05, height: 0.1, nx: 1, ny: 1}
 rev:
   config: {n_grains: 60}
@@ -7,6 +8,9 @@ sigma2: 100.0e3
 loading: {axial_strain: 0.002, increments: 2}
 law:
   inertial_number: 1.0e-2
+  # Loaded at 1.5 x the preparation's time step: the request carries it (loading_time_step) to
+  # femdem-rev and the REV servers, which must drive with it as the in-process run does.
+  time_step_scale: 1.5
   tangent: elastic
   relaxation: {unbalanced_tolerance: 0, kinetic_tolerance: 0, max_steps: 200}
 newton: {strategy: full, residual_tolerance: 2.0e-2, max_iterations: 30}

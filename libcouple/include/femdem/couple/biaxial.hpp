@@ -38,6 +38,9 @@ struct BiaxialScene {
   double axial_strain = 0.1;  ///< final eps11 = 1 - H/H0 (compression positive)
   int increments = 100;
   RevLawOptions law;  ///< inertial number, relaxation, tangent (sigma2 and frame set here)
+  /// law.time_step_scale: the REVs are loaded with this times the time step of their preparation
+  /// (RevLawOptions::loading_time_step, set by run_biaxial; as dem-run --time-step-scale).
+  double time_step_scale = 1.0;
   fem::NewtonOptions newton;
   bool log_iterations = false;
   // Imperfection: cells (i, j) (column from the left, row from the bottom, from 0) whose REVs have

@@ -50,7 +50,17 @@ struct RevLawOptions {
   /// step) — guards against a wild Newton iterate driving the REV for a very long time.
   double max_increment = 0.05;
   Eigen::Matrix2d frame = Eigen::Matrix2d::Identity();  ///< F_rev = Q F Q^T
+  /// DEM time step of the drive and the relaxation (0: each REV state's own, the one of its
+  /// preparation). The preparation's time step is part of the packing's definition; the
+  /// loading's is not (docs/studies.md: on the same packing dt x 0.5, 1, 1.5 give the same mean
+  /// peak), and the DEM steps of an evaluation go as 1 / time step. femdem run sets it to
+  /// law.time_step_scale x the prepared REV's, as dem-run --time-step-scale does.
+  double loading_time_step = 0.0;
 };
+
+/// The time step an REV is driven and relaxed with from `start` (RevLawOptions::loading_time_step
+/// or, if 0, the state's own).
+double loading_time_step(const dem::RevState& start, const RevLawOptions& options);
 
 /// The REV response at one point, in REV frame and REV units.
 struct PointResponse {
