@@ -292,6 +292,8 @@ TEST_CASE(
 // the same state with its own time step set to it.
 TEST_CASE("loading time step: the drive from a prepared REV runs at the law's step", "[couple]") {
   RevLawOptions o = fast_options();
+  // A fixed relaxation length (as in the paper scenes), so that its step count is exact.
+  o.unbalanced_tolerance = o.kinetic_tolerance = 0.0;
   o.relax_per_deform_step = 0.3;
   const dem::RevState prepared = small_rev();
   o.loading_time_step = 1.5 * prepared.time_step;
@@ -303,7 +305,7 @@ TEST_CASE("loading time step: the drive from a prepared REV runs at the law's st
   const couple::DrivePlan plan = couple::plan_drive(prepared, F, o);
   CHECK(loaded.drive_steps ==
         static_cast<std::uint64_t>(std::ceil(plan.duration / o.loading_time_step - 1e-9)));
-  CHECK(loaded.relax_steps <= plan.relax_cap);
+  CHECK(loaded.relax_steps == plan.relax_cap);
   CHECK(plan.relax_cap == static_cast<std::uint64_t>(0.3 * double(loaded.drive_steps)));
 
   // Fewer DEM steps than at the prepared step: 1 / 1.5 of them, to the rounding of ceil.
