@@ -171,6 +171,11 @@ BiaxialSummary run_biaxial(const BiaxialScene& scene, const std::filesystem::pat
   // step whatever step its checkpointed state carries. (Every initial REV has the base's: the
   // seeds share its configuration, and weakening keeps it.)
   law.loading_time_step = scene.time_step_scale * rev.time_step;
+  // The secant tangent: before_peak starts on unless the checkpoint says it was switched off.
+  bool secant_on = scene.secant_tangent == BiaxialScene::Secant::on ||
+                   (scene.secant_tangent == BiaxialScene::Secant::before_peak &&
+                    !(resume && resume->secant_off));
+  law.secant_tangent = secant_on;
   auto domain = std::make_shared<RevMaterial>(revs, law);
   // Where the points are evaluated: here, femdem-rev processes or MPI ranks (docs/cosim.md).
   domain->set_exchange(exchange_for("domain", revs, law));
@@ -217,6 +222,10 @@ BiaxialSummary run_biaxial(const BiaxialScene& scene, const std::filesystem::pat
   log << "mesh: " << scene.nx << " x " << scene.ny << " Q8, " << mesh.point_count()
       << " Gauss points (REVs); tangent " << to_string(law.tangent) << ", Newton "
       << fem::to_string(newton.strategy) << ", threads " << domain->options().threads << "\n";
+  if (scene.secant_tangent != BiaxialScene::Secant::off)
+    log << "secant tangent: "
+        << (scene.secant_tangent == BiaxialScene::Secant::on ? "on" : "before the peak")
+        << (secant_on ? "" : " (off: past the peak at the checkpoint)") << "\n";
   if (scene.time_step_scale != 1.0)
     log << "REV loading time step: " << scene.time_step_scale << " x the preparation's ("
         << law.loading_time_step << ")\n";
@@ -384,6 +393,17 @@ BiaxialSummary run_biaxial(const BiaxialScene& scene, const std::filesystem::pat
       summary.peak_q_over_s2 = q;
       summary.eps11_at_peak = eps11;
     }
+    if (secant_on && scene.secant_tangent == BiaxialScene::Secant::before_peak && increment > 0 &&
+        q < (1.0 - kSecantPeakDrop) * summary.peak_q_over_s2) {
+      secant_on = false;
+      for (const fem::MaterialAssignment& m : materials)
+        static_cast<RevMaterial*>(m.model.get())->set_secant_tangent(false);
+      std::snprintf(line, sizeof line,
+                    "secant tangent off from increment %d on: q/s2 %.4f is %.0f %% below the "
+                    "peak %.4f\n",
+                    increment + 1, q, 100.0 * kSecantPeakDrop, summary.peak_q_over_s2);
+      log << line << std::flush;
+    }
   };
   // The FEM fields of every increment for ParaView and Fig. 6 (deformed mesh, strain invariant):
   // out/fields/results.h5 + results.xdmf (libfem's ResultsWriter, docs/formats.md).
@@ -403,6 +423,7 @@ BiaxialSummary run_biaxial(const BiaxialScene& scene, const std::filesystem::pat
     c.peak_q_over_s2 = summary.peak_q_over_s2;
     c.eps11_at_peak = summary.eps11_at_peak;
     c.newton_iterations = summary.newton_iterations;
+    c.secant_off = scene.secant_tangent == BiaxialScene::Secant::before_peak && !secant_on;
     c.wall_s = wall();
     if (placement.write_outputs) write_checkpoint(out_dir, c);
     checkpointed = c.solver.increments;

@@ -134,6 +134,7 @@ void write_checkpoint(const std::filesystem::path& out_dir, const Checkpoint& c)
     w.attribute("peak_q_over_s2", c.peak_q_over_s2);
     w.attribute("eps11_at_peak", c.eps11_at_peak);
     w.attribute("newton_iterations", c.newton_iterations);
+    w.attribute("secant_off", c.secant_off ? 1.0 : 0.0);
     w.attribute("wall_s", c.wall_s);
     w.attribute("time", s.time);
     w.attribute("increments", s.increments);
@@ -193,6 +194,7 @@ std::optional<Checkpoint> read_latest_checkpoint(const std::filesystem::path& ou
   c.eps11_at_peak = r.attribute("eps11_at_peak");
   c.newton_iterations = static_cast<int>(count_attribute(r, "newton_iterations", 1e9));
   c.wall_s = r.attribute("wall_s");
+  c.secant_off = r.has_attribute("secant_off") && r.attribute("secant_off") != 0.0;
   s.time = r.attribute("time");
   s.increments = static_cast<int>(count_attribute(r, "increments", 1e9));
   if (s.increments != manifest->increment)

@@ -184,7 +184,8 @@ BiaxialScene parse_biaxial_scene(const YAML::Node& root, const std::filesystem::
   }
   if (const YAML::Node law = root["law"]) {
     c.keys(law, "law",
-           {"inertial_number", "tangent", "perturbation", "relaxation", "time_step_scale"});
+           {"inertial_number", "tangent", "perturbation", "relaxation", "time_step_scale",
+            "secant_tangent"});
     // (0, 2]: the range of dem-run --time-step-scale; at 2 x the default dt_fraction 0.2 the
     // loading step is 0.4 sqrt(m_min / max(kn, 3 kt)), as far as the DEM studies went.
     s.time_step_scale = c.positive(law, "law.", "time_step_scale", s.time_step_scale);
@@ -198,6 +199,17 @@ BiaxialScene parse_biaxial_scene(const YAML::Node& root, const std::filesystem::
       c.fail("law.tangent", e.what());
     }
     s.law.perturbation = c.positive(law, "law.", "perturbation", s.law.perturbation);
+    if (law["secant_tangent"]) {
+      const std::string mode = c.get<std::string>(law, "law.", "secant_tangent", "off");
+      if (mode == "off")
+        s.secant_tangent = BiaxialScene::Secant::off;
+      else if (mode == "on")
+        s.secant_tangent = BiaxialScene::Secant::on;
+      else if (mode == "before_peak")
+        s.secant_tangent = BiaxialScene::Secant::before_peak;
+      else
+        c.fail("law.secant_tangent", "expected off, on or before_peak, got '" + mode + "'");
+    }
     if (const YAML::Node r = law["relaxation"]) {
       c.keys(r, "law.relaxation",
              {"unbalanced_tolerance", "kinetic_tolerance", "max_steps", "per_deform_step"});

@@ -359,6 +359,8 @@ void RevMaterial::derive_converged_outputs() {
   converged_cemented_.assign(n, 0.0);
   converged_z_.assign(n, 0.0);
   converged_work_.assign(n, 0.0);
+  converged_F_.assign(n, Eigen::Matrix2d::Identity());
+  converged_P_.assign(n, Eigen::Matrix2d::Zero());
   pool_->parallel_for(n, [&](std::size_t q) {
     dem::Rev rev(converged_[q]);
     const dem::RevMeasures m = dem::measure(rev);
@@ -367,7 +369,11 @@ void RevMaterial::derive_converged_outputs() {
     converged_cemented_[q] = m.cemented_fraction;
     converged_z_[q] = m.coordination;
     converged_work_[q] = work_density(converged_[q], options_.sigma2);
+    converged_F_[q] =
+        options_.frame.transpose() * dem::deformation_gradient(converged_[q]) * options_.frame;
+    converged_P_[q] = first_piola(converged_sigma_[q], converged_F_[q]);
   });
+  trial_F_ = converged_F_;
   trial_results_.clear();
 }
 
@@ -466,6 +472,23 @@ PointResult evaluate_rev_point(const dem::RevState& converged, const fem::Mat2& 
   return result;
 }
 
+Eigen::Matrix4d secant_corrected_tangent(const Eigen::Matrix4d& A, const Eigen::Matrix2d& s,
+                                         const Eigen::Matrix2d& y) {
+  // Mat4 row 2i+J holds P_iJ, column 2k+L F_kL: the row-major flattening of the 2x2 matrices.
+  auto flat = [](const Eigen::Matrix2d& m) {
+    return Eigen::Vector4d(m(0, 0), m(0, 1), m(1, 0), m(1, 1));
+  };
+  const Eigen::Vector4d sv = flat(s), yv = flat(y);
+  const double ss = sv.squaredNorm();
+  if (!(std::sqrt(ss) >= kSecantMinChange)) return A;
+  const Eigen::Vector4d As = A * sv;
+  // Only a stiffening response: a point softening along s (in a band after the peak) has a
+  // secant made of relaxation noise, and the update there made Newton slower (measured:
+  // docs/benchmarks.md, "The secant tangent").
+  if (!(sv.dot(As) > 0.0) || !(sv.dot(yv) > 0.0)) return A;
+  return A + (yv - As) * sv.transpose() / ss;
+}
+
 double work_density(const dem::RevState& state, double sigma2) {
   return sigma2 * state.energy.work_on_cell / std::abs(state.h_reference.determinant());
 }
@@ -510,10 +533,15 @@ void RevMaterial::evaluate(std::span<const fem::Mat2> F_trial, std::span<fem::Ma
   for (const PointResult& r : trial_results_) timing_.dem_steps += r.dem_steps;
   last_relax_steps_ = 0;
   std::size_t capped = 0;
+  const bool secant = want_tangent && options_.secant_tangent;
   for (std::size_t q = 0; q < n; ++q) {
     const PointResult& r = trial_results_[q];
     P[q] = r.P;
-    if (want_tangent) A[q] = r.A;
+    trial_F_[q] = F_trial[q];
+    if (secant)
+      A[q] = secant_corrected_tangent(r.A, F_trial[q] - converged_F_[q], r.P - converged_P_[q]);
+    else if (want_tangent)
+      A[q] = r.A;
     last_relax_steps_ += r.relax_steps;
     capped += r.relax_steps >= options_.max_relax_steps ? 1 : 0;
   }
@@ -566,6 +594,8 @@ void RevMaterial::commit() {
     converged_cemented_[q] = trial_results_[q].cemented_fraction;
     converged_z_[q] = trial_results_[q].coordination;
     converged_work_[q] = trial_results_[q].work_density;
+    converged_F_[q] = trial_F_[q];
+    converged_P_[q] = trial_results_[q].P;
   }
   exchange_->committed(converged_);
 }
@@ -581,6 +611,12 @@ std::vector<double> RevMaterial::save_state() const {
   std::vector<double> out;
   out.push_back(static_cast<double>(all.size()));
   for (const auto& s : all) append_state(s, out);
+  // Then the FEM-frame F and P of every converged state, as the solver gave and got them (the
+  // secant tangent's starting point): F recomputed from a state's cell, h h0^-1, differs from
+  // the solver's F in the last bits, and a restart must continue bit for bit.
+  for (std::size_t q = 0; q < all.size(); ++q)
+    for (const Eigen::Matrix2d* m : {&converged_F_[q], &converged_P_[q]})
+      for (int k = 0; k < 4; ++k) out.push_back((*m)(k / 2, k % 2));
   return out;
 }
 
@@ -595,11 +631,23 @@ void RevMaterial::load_state(std::span<const double> data) {
   std::vector<dem::RevState> states;
   states.reserve(n);
   for (std::size_t q = 0; q < n; ++q) states.push_back(read_state(data, o));
-  if (o != data.size()) throw std::runtime_error("RevMaterial state: trailing data");
+  // The converged F and P follow (8 numbers a point), or nothing: a checkpoint written before
+  // they were saved, whose F and P are then derived from the states.
+  const std::size_t rest = data.size() - o;
+  if (rest != 0 && rest != 8 * n)
+    throw std::runtime_error("RevMaterial state: " + std::to_string(rest) +
+                             " numbers after the REV states, expected 0 or 8 per point (" +
+                             std::to_string(8 * n) + ")");
   // Re-derive the converged outputs from the loaded states.
   converged_ = std::move(states);
   trial_ = converged_;
   derive_converged_outputs();
+  if (rest != 0) {
+    for (std::size_t q = 0; q < n; ++q)
+      for (Eigen::Matrix2d* m : {&converged_F_[q], &converged_P_[q]})
+        for (int k = 0; k < 4; ++k) (*m)(k / 2, k % 2) = data[o++];
+    trial_F_ = converged_F_;
+  }
   if (exchange_) exchange_->restored(converged_);
 }
 

@@ -424,6 +424,8 @@ def main():
              "tangent: elastic\n  time_step_scale: 0", "zero"),
             ("law.time_step_scale", "tangent: elastic",
              "tangent: elastic\n  time_step_scale: 3", "above 2"),
+            ("law.secant_tangent", "tangent: elastic",
+             "tangent: elastic\n  secant_tangent: sometimes", "not a mode"),
             ("threads", "threads: 1", "threads: 1000000000", "huge"),
             ("imperfection.cells", "threads: 1", "threads: 1\nimperfection: {cells: [[a, b]]}",
              "string where integer"),

@@ -134,6 +134,20 @@ add_test(NAME couple.bench_time_step_scale_smoke
     echo 'time step benchmark: 2 scales and 2 resumed increments written'")
 set_tests_properties(couple.bench_time_step_scale_smoke PROPERTIES TIMEOUT 300 LABELS workflow
   PASS_REGULAR_EXPRESSION "time step benchmark: 2 scales and 2 resumed increments written")
+# The secant tangent benchmark (bench/couple/secant_tangent.sh), one round of off / on on the
+# tiny scene (PAPER: the scene the benchmark edits; SCENES=paper leaves its mesh and loading) and
+# its FROM mode from a checkpoint of it: it runs and writes its rows.
+add_test(NAME couple.bench_secant_tangent_smoke
+  COMMAND sh -c "set -u; d=${CMAKE_CURRENT_BINARY_DIR}/bench-secant; rm -rf $d.from; \
+    FEMDEM_TEST_KILL_IN_CHECKPOINT=2 $<TARGET_FILE:femdem> run --scene ${data}/tiny.yaml --out $d.from --quiet > /dev/null 2>&1; \
+    grep -q '^increment = 1$' $d.from/checkpoints/manifest.txt || exit 1; \
+    env BIN=$<TARGET_FILE_DIR:femdem> PAPER=${data}/tiny.yaml SCENES=paper MODES='off on' FROM=$d.from FROM_SECONDS=120 \
+      sh ${PROJECT_SOURCE_DIR}/bench/couple/secant_tangent.sh $d 1 || exit 1; \
+    test $(wc -l < $d/secant.csv) -eq 3 && test $(wc -l < $d/from.csv) -eq 3 && \
+    grep -q '^  secant_tangent: on$' $d/paper-on-1.yaml && \
+    echo 'secant benchmark: 2 modes and 2 resumed increments written'")
+set_tests_properties(couple.bench_secant_tangent_smoke PROPERTIES TIMEOUT 300 LABELS workflow
+  PASS_REGULAR_EXPRESSION "secant benchmark: 2 modes and 2 resumed increments written")
 # The same with the condensed tangent: the request carries the tangent kind to femdem-rev. Its
 # two parts run one after the other, each on 2 threads (REV_THREADS: femdem-rev --threads).
 add_test(NAME couple.cosim_condensed_files_equal_in_process
@@ -202,6 +216,17 @@ if(FEMDEM_PLOT_PYTHON_OK)
     COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/stall_at_floor.sh $<TARGET_FILE:femdem>
             ${FEMDEM_PLOT_PYTHON} ${data}/noisy_peak.yaml ${CMAKE_CURRENT_BINARY_DIR}/stall-at-floor)
   set_tests_properties(couple.stall_iterations_at_floor PROPERTIES TIMEOUT 300 LABELS restart
+    PASS_REGULAR_EXPRESSION "resumed = uninterrupted")
+endif()
+
+# law.secant_tangent (docs/couple.md, "The secant tangent"): off, on and before_peak on the noisy
+# peak; before_peak is on's run until its switch past the peak, with fewer REV evaluations than
+# off to there, and the switch is carried by the checkpoint (tests/couple/secant_tangent.sh).
+if(FEMDEM_PLOT_PYTHON_OK)
+  add_test(NAME couple.secant_tangent
+    COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/secant_tangent.sh $<TARGET_FILE:femdem>
+            ${FEMDEM_PLOT_PYTHON} ${data}/noisy_peak.yaml ${CMAKE_CURRENT_BINARY_DIR}/secant-tangent)
+  set_tests_properties(couple.secant_tangent PROPERTIES TIMEOUT 300 LABELS restart
     PASS_REGULAR_EXPRESSION "resumed = uninterrupted")
 endif()
 

@@ -338,6 +338,64 @@ TEST_CASE("loading time step: the drive from a prepared REV runs at the law's st
   CHECK_THROWS_AS(RevMaterial({prepared}, negative), std::invalid_argument);
 }
 
+TEST_CASE("secant tangent: the rank-one update maps the change of F onto the change of P",
+          "[couple]") {
+  // A stiffness with the structure of the REV's (positive along any change here, not symmetric).
+  Eigen::Matrix4d A;
+  A << 900, 20, 30, 300, 25, 400, 380, 10, 35, 390, 410, 15, 310, 12, 18, 1200;
+  Eigen::Matrix2d s, y;
+  s << -1e-3, 2e-4, 1e-4, 4e-4;
+  y << -0.5, 0.02, 0.05, 0.1;  // softer than A along s, but still stiffening (s : y > 0)
+  auto flat = [](const Eigen::Matrix2d& m) {
+    return Eigen::Vector4d(m(0, 0), m(0, 1), m(1, 0), m(1, 1));
+  };
+  REQUIRE(flat(s).dot(flat(y)) > 0.0);
+  const Eigen::Matrix4d updated = couple::secant_corrected_tangent(A, s, y);
+  // A' s = y; A' t = A t for t orthogonal to s (the rest of the tangent is the REV's own).
+  CHECK((updated * flat(s) - flat(y)).norm() <= 1e-12 * flat(y).norm());
+  Eigen::Vector4d t(1.0, 2.0, -3.0, 0.5);
+  t -= t.dot(flat(s)) / flat(s).squaredNorm() * flat(s);
+  CHECK((updated * t - A * t).norm() <= 1e-12 * (A * t).norm());
+  // Left alone: a softening response along s (s : y <= 0), and a change below the noise.
+  CHECK(couple::secant_corrected_tangent(A, s, -y) == A);
+  const Eigen::Matrix2d tiny = s * (0.5 * couple::kSecantMinChange / s.norm());
+  CHECK(couple::secant_corrected_tangent(A, tiny, y) == A);
+}
+
+TEST_CASE("secant tangent: RevMaterial corrects the tangent from the converged F and P",
+          "[couple]") {
+  RevLawOptions plain = fast_options(), secant = plain;
+  secant.secant_tangent = true;
+  RevMaterial a({small_rev()}, plain), b({small_rev()}, secant);
+  a.initialize(1);
+  b.initialize(1);
+  // The starting point: the state's own F (h h0^-1: I to round-off; the frame is I here) and
+  // P = J sigma F^-T.
+  const Eigen::Matrix2d F0 = dem::deformation_gradient(b.converged_state(0));
+  const Eigen::Matrix2d P0 = couple::first_piola(b.converged_cauchy(0), F0);
+  std::vector<fem::Mat2> F{trial_F()}, Pa(1), Pb(1);
+  std::vector<fem::Mat4> Aa(1), Ab(1);
+  a.evaluate(F, Pa, Aa, fem::TangentRequest::consistent);
+  b.evaluate(F, Pb, Ab, fem::TangentRequest::consistent);
+  // The stress is the REV's whatever the tangent: only A changes.
+  CHECK(Pa[0] == Pb[0]);
+  CHECK(Ab[0] == couple::secant_corrected_tangent(Aa[0], F[0] - F0, Pb[0] - P0));
+  CHECK(Ab[0] != Aa[0]);
+  // After a commit the secant starts from the committed F and P.
+  a.commit();
+  b.commit();
+  const fem::Mat2 F1 = F[0], P1 = Pb[0];
+  F[0] = trial_F(2.0);
+  a.evaluate(F, Pa, Aa, fem::TangentRequest::consistent);
+  b.evaluate(F, Pb, Ab, fem::TangentRequest::consistent);
+  CHECK(Pa[0] == Pb[0]);
+  CHECK(Ab[0] == couple::secant_corrected_tangent(Aa[0], F[0] - F1, Pb[0] - P1));
+  // Switched off between increments (femdem run's before_peak): the REV's own tangent again.
+  b.set_secant_tangent(false);
+  b.evaluate(F, Pb, Ab, fem::TangentRequest::consistent);
+  CHECK(Ab[0] == Aa[0]);
+}
+
 // Hill-Mandel at one Gauss point: the macro work sum 1/2 (P_n + P_n+1) : (F_n+1 - F_n) (per unit
 // reference area) against the work done on the REV cell along its own path. They differ by the
 // stress the REV carries during its drive beyond its relaxed end states (rate effect), which

@@ -25,6 +25,9 @@ law:
   # steps on 2 x 4 Q8 / 400-grain REVs to 5 % with the peak 0.9 % lower (seed scatter 2.7 %);
   # 2 lost the gain in Newton iterations and raised the peak 3.4 %.
   time_step_scale: 1.5
+  # secant_tangent is off (14 Dec 2026, docs/benchmarks.md "The secant tangent"): before_peak
+  # took 0.82 of the DEM steps to 1 % but 1.05 times them over the whole case (4.03e8), the
+  # softening branch after it costing more; on after the peak costs 1.22 times per 0.1 %.
 # Newton: the tolerance must sit above the REVs' relaxation noise in P(F) (docs/couple.md, the
 # rule tying the two). Before the peak 2e-2 is above it; after the peak the 400-grain REVs in
 # the band leave |R|/ref at 2e-2 .. 4e-2 whatever the step (measured: femdem run with

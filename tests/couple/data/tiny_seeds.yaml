@@ -1,5 +1,6 @@
-# The tiny scene with three distinct REVs (rev.seeds): point q gets seed 42 + q % 3; and the
-# REVs loaded at another time step than their preparation's (law.time_step_scale).
+# The tiny scene with three distinct REVs (rev.seeds): point q gets seed 42 + q % 3; the REVs
+# loaded at another time step than their preparation's (law.time_step_scale); and the secant
+# tangent (law.secant_tangent), applied where the responses are gathered, whatever the transport.
 geometry: {width: 0.05, height: 0.1, nx: 1, ny: 1}
 rev:
   config: {n_grains: 60}
@@ -12,6 +13,7 @@ law:
   # femdem-rev and the REV servers, which must drive with it as the in-process run does.
   time_step_scale: 1.5
   tangent: elastic
+  secant_tangent: on
   relaxation: {unbalanced_tolerance: 0, kinetic_tolerance: 0, max_steps: 200}
 newton: {strategy: full, residual_tolerance: 2.0e-2, max_iterations: 30}
 threads: 2

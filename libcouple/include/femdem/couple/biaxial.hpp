@@ -21,6 +21,13 @@
 
 namespace femdem::couple {
 
+/// law.secant_tangent: before_peak switches the secant off once q/sigma2 is this fraction below
+/// its running maximum: past the peak, into the softening (the paper case's q falls 10 % by
+/// eps11 = 1.3 %, 0.4 % after its peak), and well above the dips of q before the peak (up to
+/// 5 %: 1.714 -> 1.634 at 0.3 -> 0.4 % with the secant, whose increments are accepted elsewhere
+/// in the tolerance band).
+inline constexpr double kSecantPeakDrop = 0.10;
+
 struct BiaxialScene {
   std::filesystem::path file;
   // Geometry: width x height rectangle (x horizontal, y vertical = axis 1), nx x ny Q8.
@@ -41,6 +48,11 @@ struct BiaxialScene {
   /// law.time_step_scale: the REVs are loaded with this times the time step of their preparation
   /// (RevLawOptions::loading_time_step, set by run_biaxial; as dem-run --time-step-scale).
   double time_step_scale = 1.0;
+  /// law.secant_tangent (RevLawOptions::secant_tangent): off, on, or before_peak, on until the
+  /// increment where q/sigma2 is first kSecantPeakDrop below its running maximum, then off for
+  /// the rest of the run (docs/couple.md "The secant tangent").
+  enum class Secant { off, on, before_peak };
+  Secant secant_tangent = Secant::off;
   fem::NewtonOptions newton;
   bool log_iterations = false;
   // Imperfection: cells (i, j) (column from the left, row from the bottom, from 0) whose REVs have

@@ -23,6 +23,9 @@ struct Checkpoint {
   // What the driver accumulated over the increments so far.
   double peak_q_over_s2 = 0.0, eps11_at_peak = 0.0;
   int newton_iterations = 0;
+  /// law.secant_tangent: before_peak has switched the secant off (written as an attribute;
+  /// absent in older checkpoints: false).
+  bool secant_off = false;
   double wall_s = 0.0;  ///< run time so far (the restarted run's wall_s continues from it)
 };
 

@@ -56,6 +56,11 @@ struct RevLawOptions {
   /// peak), and the DEM steps of an evaluation go as 1 / time step. femdem run sets it to
   /// law.time_step_scale x the prepared REV's, as dem-run --time-step-scale does.
   double loading_time_step = 0.0;
+  /// Secant correction of the tangent (law.secant_tangent, docs/couple.md "The secant
+  /// tangent"): each point's tangent gets the rank-one update that makes it reproduce the REV's
+  /// own response over the increment so far (secant_corrected_tangent), where that response is
+  /// stiffening along the change (not at softening points, whose secant is relaxation noise).
+  bool secant_tangent = false;
 };
 
 /// The time step an REV is driven and relaxed with from `start` (RevLawOptions::loading_time_step
@@ -121,6 +126,17 @@ Eigen::Matrix4d spatial_to_material_tangent(const Eigen::Matrix4d& c, const Eige
 /// P = J sigma F^-T.
 Eigen::Matrix2d first_piola(const Eigen::Matrix2d& sigma, const Eigen::Matrix2d& F);
 
+/// The tangent A (Mat4 index (2i+J, 2k+L)) with the rank-one (Broyden) update that makes it map
+/// the change s = F_trial - F_n of F to the change y = P_trial - P_n of P:
+///   A' = A + (y - A s) s^T / (s : s),   so that A' s = y and A' t = A t for t : s = 0.
+/// A is returned unchanged where the response is not stiffening along s (s : y <= 0, s : A s
+/// <= 0) or where |s| < kSecantMinChange (RevLawOptions::secant_tangent).
+Eigen::Matrix4d secant_corrected_tangent(const Eigen::Matrix4d& A, const Eigen::Matrix2d& s,
+                                         const Eigen::Matrix2d& y);
+/// Below this |F_trial - F_n| (Frobenius) the secant is not used: the change is then of the order
+/// of the relaxation noise in P (docs/couple.md).
+inline constexpr double kSecantMinChange = 1e-6;
+
 /// Transform a 4th-order tensor stored as Mat4 by T'_abcd = Q_ai Q_bj Q_ck Q_dl T_ijkl.
 Eigen::Matrix4d rotate4(const Eigen::Matrix4d& T, const Eigen::Matrix2d& Q);
 
@@ -159,6 +175,8 @@ class RevMaterial final : public fem::MaterialModel {
 
   const RevLawOptions& options() const { return options_; }
   void set_threads(int threads);
+  /// RevLawOptions::secant_tangent, switched between increments (femdem run's before_peak).
+  void set_secant_tangent(bool on) { options_.secant_tangent = on; }
   /// Where the points are evaluated (default: all here). Set before the first evaluate().
   void set_exchange(std::shared_ptr<PointExchange> exchange);
   /// Called as the points of an evaluate() finish here, with (points done, points owned here);
@@ -206,6 +224,9 @@ class RevMaterial final : public fem::MaterialModel {
   PointProgress point_progress_;
   std::vector<PointResult> trial_results_;
   std::vector<Eigen::Matrix2d> converged_sigma_;
+  // FEM-frame F and P of the converged states and the F of the last evaluation (the secant
+  // tangent's s = F_trial - F_n and y = P_trial - P_n; kept for every point, wherever it lives).
+  std::vector<Eigen::Matrix2d> converged_F_, converged_P_, trial_F_;
   std::vector<double> converged_cemented_, converged_z_, converged_work_;
   std::uint64_t last_relax_steps_ = 0;
   std::size_t evaluations_ = 0;
