@@ -26,12 +26,7 @@ variant() {  # round scene-name scene-file variant-name extra-newton-keys [sed f
   dir="$out/$name-$label-$round"
   mkdir -p "$dir"
   sed -e "s/^newton: .*/newton: {$newton$extra}/" ${loading:+-e "$loading"} "$file" > "$dir.yaml"
-  start=$(date +%s.%N)
-  "$bin/femdem" run --scene "$dir.yaml" --out "$dir" --threads 2 --quiet > "$dir.log" 2>&1
-  end=$(date +%s.%N)
-  wall=$(awk "BEGIN { printf \"%.2f\", $end - $start }")
-  /usr/bin/python3 "$here/run_summary.py" "$dir" "$round,$name,$label,$wall" >> "$csv"
-  tail -1 "$csv"
+  sh "$here/timed_run.sh" "$bin" "$dir" "$csv" "$round,$name,$label"
 }
 small=${SMALL:-$root/bench/couple/floor-2x4.yaml}
 paper=${PAPER:-$root/workflows/paper-biaxial/paper.yaml}

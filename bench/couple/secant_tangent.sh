@@ -49,12 +49,7 @@ while [ "$round" -le "$rounds" ]; do
     for mode in $modes; do
       dir="$out/$s-$mode-$round"
       scene "$s" "$mode" > "$dir.yaml"
-      start=$(date +%s.%N)
-      "$bin/femdem" run --scene "$dir.yaml" --out "$dir" --threads 2 --quiet > "$dir.log" 2>&1
-      end=$(date +%s.%N)
-      /usr/bin/python3 "$here/run_summary.py" "$dir" \
-        "$round,$s,$mode,$(awk "BEGIN { printf \"%.2f\", $end - $start }")" --at-floor >> "$csv"
-      tail -1 "$csv"
+      sh "$here/timed_run.sh" "$bin" "$dir" "$csv" "$round,$s,$mode" --at-floor
     done
   done
   round=$((round + 1))

@@ -34,12 +34,7 @@ while [ "$round" -le "$rounds" ]; do
     [ "$label" = floor-quick ] && extra=$quick
     dir="$out/floor-2x4-$label-$round"
     sed -e "s/^newton: .*/newton: {$newton$extra}/" "$small" > "$dir.yaml"
-    start=$(date +%s.%N)
-    "$bin/femdem" run --scene "$dir.yaml" --out "$dir" --threads 2 --quiet > "$dir.log" 2>&1
-    end=$(date +%s.%N)
-    /usr/bin/python3 "$here/run_summary.py" "$dir" \
-      "$round,floor-2x4,$label,$(awk "BEGIN { printf \"%.2f\", $end - $start }")" --at-floor >> "$csv"
-    tail -1 "$csv"
+    sh "$here/timed_run.sh" "$bin" "$dir" "$csv" "$round,floor-2x4,$label" --at-floor
   done
   round=$((round + 1))
 done

@@ -38,12 +38,7 @@ while [ "$round" -le "$rounds" ]; do
   for scale in $scales; do
     dir="$out/floor-2x4-dt$scale-$round"
     with_scale "$small" "$scale" > "$dir.yaml"
-    start=$(date +%s.%N)
-    "$bin/femdem" run --scene "$dir.yaml" --out "$dir" --threads 2 --quiet > "$dir.log" 2>&1
-    end=$(date +%s.%N)
-    /usr/bin/python3 "$here/run_summary.py" "$dir" \
-      "$round,$(basename "$small" .yaml),$scale,$(awk "BEGIN { printf \"%.2f\", $end - $start }")" --at-floor >> "$csv"
-    tail -1 "$csv"
+    sh "$here/timed_run.sh" "$bin" "$dir" "$csv" "$round,$(basename "$small" .yaml),$scale" --at-floor
   done
   round=$((round + 1))
 done

@@ -19,6 +19,7 @@
 #include <Eigen/SVD>
 
 #include "femdem/couple/thread_pool.hpp"
+#include "femdem/fem/results.hpp"
 #include "femdem/dem/rev_io.hpp"
 #include "h5_file.hpp"
 
@@ -641,7 +642,10 @@ void FileExchange::wait_for(const std::filesystem::path& path, int part,
       // Any server's error (this part's, or one started with the wrong part count) ends the run.
       std::error_code ec;
       for (const auto& entry : std::filesystem::directory_iterator(options_.directory, ec)) {
-        if (entry.path().filename().string().rfind("error-part-", 0) != 0) continue;
+        // (Not the .tmp of one being written: write_text_atomically renames it when whole.)
+        if (entry.path().filename().string().rfind("error-part-", 0) != 0 ||
+            entry.path().extension() != ".txt")
+          continue;
         std::ifstream in(entry.path());
         std::string message((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
         while (!message.empty() && message.back() == '\n') message.pop_back();
@@ -899,7 +903,8 @@ ServeReport serve_requests(const std::filesystem::path& directory, int part, int
   } catch (const Superseded&) {
     return report;
   } catch (const std::exception& e) {
-    std::ofstream(error_file) << e.what() << "\n";
+    // Written whole, then renamed: femdem run polls for this file and reads it at once.
+    fem::write_text_atomically(error_file, std::string(e.what()) + "\n");
     throw;
   }
 }
