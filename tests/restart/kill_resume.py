@@ -5,8 +5,9 @@ The scene tests/restart/data/kill.yaml runs once uninterrupted (the reference), 
 each of these ways, and every one must end with exactly the reference's numbers (history.csv but
 its wall_s column, gauss.csv, fields/history.csv and every dataset of fields/results.h5 and of the
 final REV files):
-  kill      SIGKILL at several random moments (a seeded generator: the same moments every run),
-            `femdem run --resume` after each, alternating 1 and 2 threads;
+  kill      SIGKILL at 4 random moments (seeded fractions of the time the reference took for the
+            increments still to run), `femdem run --resume` after each, alternating 1 and 2
+            threads;
   data      killed halfway through writing its 5th checkpoint (test hook): resumes from the 4th;
   manifest  killed after the 5th checkpoint file is in place, before the manifest names it;
   sigterm   SIGTERM: exit status 143, a message naming --resume, then resumed;
@@ -147,12 +148,17 @@ def scenario_kill(reference, rng):
     shutil.rmtree(run, ignore_errors=True)
     kills = 0
     threads = 2
+    final = int(csv_rows(os.path.join(reference, "history.csv"))[-1].split(",")[0])
     for attempt in range(16):
         manifest = os.path.join(run, "checkpoints", "manifest.txt")
         args = (resume_args(run, threads) if os.path.exists(manifest)
                 else ["--scene", SCENE, "--out", run, "--threads", str(threads)])
+        # A fraction of the time the increments still to run took in the reference: the resumed
+        # run needs at least that (plus its start-up), so it is killed before it ends however
+        # fast the machine is (a fixed fraction of T let a run resumed late finish first).
+        done = readable(run) or 0
         process = start([FEMDEM, "run", "--quiet"] + args)
-        delay = rng.uniform(0.2, 0.6) * T
+        delay = rng.uniform(0.2, 0.6) * T * max(final - done, 1) / final
         try:
             process.wait(timeout=delay)
         except subprocess.TimeoutExpired:
