@@ -33,14 +33,7 @@ csv="$out/secant.csv"
 echo "round,scene,secant_tangent,wall_s,increments,newton_iterations,at_floor,evaluations,dem_steps,peak_q_over_s2,final_eps11,final_q_over_s2" > "$csv"
 # paper.yaml as scene $1 with law.secant_tangent $2 (any secant line of paper.yaml replaced).
 scene() {
-  case $1 in
-    2x4-5pct) edit='s/^geometry: .*/geometry: {width: 0.05, height: 0.1, nx: 2, ny: 4}/
-                    s/^loading: .*/loading: {axial_strain: 0.05, increments: 50}/
-                    s/^imperfection: .*/imperfection: {cells: [[0, 1]], p_star: 0.5}/' ;;
-    paper-2pct) edit='s/^loading: .*/loading: {axial_strain: 0.02, increments: 20}/' ;;
-    paper) edit='' ;;
-    *) echo "secant_tangent.sh: unknown scene '$1' (known: 2x4-5pct paper-2pct paper)" >&2; exit 2 ;;
-  esac
+  edit=$(sh "$here/paper_scene_edit.sh" "$1" secant_tangent.sh)
   sed -e '/^  secant_tangent:/d' -e "$edit" -e "s/^law:.*/law:\n  secant_tangent: $2/" "$paper"
 }
 round=1

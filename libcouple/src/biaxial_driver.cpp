@@ -226,6 +226,9 @@ BiaxialSummary run_biaxial(const BiaxialScene& scene, const std::filesystem::pat
     log << "secant tangent: "
         << (scene.secant_tangent == BiaxialScene::Secant::on ? "on" : "before the peak")
         << (secant_on ? "" : " (off: past the peak at the checkpoint)") << "\n";
+  if (law.reuse_along > 0.0)
+    log << "reuse: a point whose F moved by at most " << law.reuse_along << " (along) and "
+        << law.reuse_across << " (across) of its increment since its last evaluation keeps it\n";
   if (scene.time_step_scale != 1.0)
     log << "REV loading time step: " << scene.time_step_scale << " x the preparation's ("
         << law.loading_time_step << ")\n";
@@ -524,6 +527,16 @@ BiaxialSummary run_biaxial(const BiaxialScene& scene, const std::filesystem::pat
   if (control.checkpoints) {
     if (checkpointed != solver.increments()) checkpoint();
     if (placement.write_outputs) mark_run_complete(out_dir);
+  }
+  if (law.reuse_along > 0.0) {
+    // Over this process's run (since the restart, if any): the point evaluations reused.
+    std::uint64_t reused = 0, points = 0;
+    for (const fem::MaterialAssignment& assignment : materials) {
+      const auto* material = static_cast<const RevMaterial*>(assignment.model.get());
+      reused += material->timing().reused;
+      points += material->timing().evaluations * material->size();
+    }
+    log << "reuse: " << reused << " of " << points << " point evaluations reused\n";
   }
   summary.wall_s = wall();
   return summary;

@@ -185,7 +185,7 @@ BiaxialScene parse_biaxial_scene(const YAML::Node& root, const std::filesystem::
   if (const YAML::Node law = root["law"]) {
     c.keys(law, "law",
            {"inertial_number", "tangent", "perturbation", "relaxation", "time_step_scale",
-            "secant_tangent"});
+            "secant_tangent", "reuse"});
     // (0, 2]: the range of dem-run --time-step-scale; at 2 x the default dt_fraction 0.2 the
     // loading step is 0.4 sqrt(m_min / max(kn, 3 kt)), as far as the DEM studies went.
     s.time_step_scale = c.positive(law, "law.", "time_step_scale", s.time_step_scale);
@@ -199,6 +199,16 @@ BiaxialScene parse_biaxial_scene(const YAML::Node& root, const std::filesystem::
       c.fail("law.tangent", e.what());
     }
     s.law.perturbation = c.positive(law, "law.", "perturbation", s.law.perturbation);
+    if (const YAML::Node r = law["reuse"]) {
+      if (!r.IsMap()) c.fail("law.reuse", "expected a map {along: a, across: b}");
+      c.keys(r, "law.reuse", {"along", "across"});
+      s.law.reuse_along = c.number(r, "law.reuse.", "along", 0.0);
+      s.law.reuse_across = c.number(r, "law.reuse.", "across", 0.0);
+      if (!(s.law.reuse_along >= 0.0 && s.law.reuse_along < 1.0))
+        c.fail("law.reuse.along", "expected a number in [0, 1)");
+      if (!(s.law.reuse_across >= 0.0 && s.law.reuse_across < 1.0))
+        c.fail("law.reuse.across", "expected a number in [0, 1)");
+    }
     if (law["secant_tangent"]) {
       const std::string mode = c.get<std::string>(law, "law.", "secant_tangent", "off");
       if (mode == "off")

@@ -252,14 +252,26 @@ struct Evaluated {
   std::vector<PointResult> results;
   std::vector<dem::RevState> trials;
 };
+// With `previous` (a server's answer to its last request, from the same converged states): a
+// point with previous_F's exact F gets that answer again instead of a DEM run — the same numbers,
+// since an evaluation is a function of the converged state and F (law.reuse sends a reused point
+// at the F of its last evaluation).
 template <class Converged>
 Evaluated evaluate_range(const Request& request, std::size_t first, std::size_t count,
-                         ThreadPool& pool, const Converged& converged) {
+                         ThreadPool& pool, const Converged& converged,
+                         const Evaluated* previous = nullptr,
+                         const std::vector<double>* previous_F = nullptr) {
   Evaluated e;
   e.results.resize(count);
   e.trials.resize(count);
   pool.parallel_for(count, [&](std::size_t k) {
     const std::size_t q = first + k;
+    if (previous && std::equal(request.F.begin() + 4 * q, request.F.begin() + 4 * q + 4,
+                               previous_F->begin() + 4 * k)) {
+      e.results[k] = previous->results[k];
+      e.trials[k] = previous->trials[k];
+      return;
+    }
     fem::Mat2 F;
     F << request.F[4 * q], request.F[4 * q + 1], request.F[4 * q + 2], request.F[4 * q + 3];
     e.results[k] = evaluate_rev_point(converged(k), F, request.tangent, request.law, &e.trials[k]);
@@ -716,6 +728,12 @@ struct ServedMaterial {
   long long base = -2, trial = -2;  // -2: none yet
   std::size_t first = 0, count = 0;
   std::vector<dem::RevState> converged, trials;
+  // The last request's answer (trials and results, its F and whether it had tangents) and the
+  // base it was computed from: reused for points asked again at the same F from that base.
+  Evaluated last;
+  std::vector<double> last_F;
+  bool last_tangent = false;
+  long long last_base = -3;
 };
 
 // A request or gather of another session: a later run took over the folder, this server ends.
@@ -774,6 +792,7 @@ std::uint64_t serve_request(const std::filesystem::path& path, const std::string
     pool.parallel_for(count, [&](std::size_t k) { m.converged[k] = moved.state(k); });
     m.base = request.base;
     m.trials.clear();
+    m.last_base = -3;  // the last answer was for other points
     m.trial = -2;
     ++report.moves;
   } else if (request.base == -1) {
@@ -797,15 +816,31 @@ std::uint64_t serve_request(const std::filesystem::path& path, const std::string
   m.first = first;
   m.count = count;
   report.read_s += lap();
-  Evaluated evaluated =
-      evaluate_range(request, first, count, pool,
-                     [&m](std::size_t k) -> const dem::RevState& { return m.converged[k]; });
+  const bool reuse = same_points && m.last_base == request.base && m.base == request.base &&
+                     m.last.results.size() == count && m.last_tangent == request.tangent;
+  Evaluated evaluated = evaluate_range(
+      request, first, count, pool,
+      [&m](std::size_t k) -> const dem::RevState& { return m.converged[k]; },
+      reuse ? &m.last : nullptr, &m.last_F);
   report.evaluate_s += lap();
+  std::uint64_t reused_steps = 0;
+  if (reuse)
+    for (std::size_t k = 0; k < count; ++k)
+      if (std::equal(request.F.begin() + 4 * (first + k), request.F.begin() + 4 * (first + k) + 4,
+                     m.last_F.begin() + 4 * k)) {
+        ++report.reused;
+        reused_steps += evaluated.results[k].dem_steps;
+      }
   int failures = 0;
   const std::uint64_t steps =
       write_response(path.parent_path() / response_name(request.id, part, parts), request.id, part,
-                     parts, first, evaluated, nullptr, pool, failures);
-  m.trials = std::move(evaluated.trials);
+                     parts, first, evaluated, nullptr, pool, failures) -
+      reused_steps;
+  m.trials = evaluated.trials;
+  m.last = std::move(evaluated);
+  m.last_F.assign(request.F.begin() + 4 * first, request.F.begin() + 4 * (first + count));
+  m.last_tangent = request.tangent;
+  m.last_base = request.base;
   m.trial = request.id;
   report.write_s += lap();
   return steps;

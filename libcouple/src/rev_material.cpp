@@ -375,6 +375,7 @@ void RevMaterial::derive_converged_outputs() {
   });
   trial_F_ = converged_F_;
   trial_results_.clear();
+  reusable_.assign(n, 0);
 }
 
 void RevMaterial::initialize(std::size_t n) {
@@ -498,6 +499,41 @@ void RevMaterial::set_exchange(std::shared_ptr<PointExchange> exchange) {
   exchange_ = std::move(exchange);
 }
 
+bool reuse_allowed(const Eigen::Matrix2d& s, const Eigen::Matrix2d& d, double along,
+                   double across) {
+  const double ss = s.squaredNorm();
+  if (!(ss > 0.0)) return d.isZero(0.0);
+  const double along_d = s.cwiseProduct(d).sum() / ss;  // d's part along s, in units of s
+  return std::abs(along_d) <= along && (d - along_d * s).norm() <= across * std::sqrt(ss);
+}
+
+// Along s the point's own chord y per unit of s (a hardening or softening point keeps its
+// measured slope), across s the tangent. With the tangent alone (the elastic one: the contacts'
+// stiffness, several times the REV's response in plastic flow) the reused points were too stiff
+// (2 x 4 Q8, changes up to 0.1 |s| reused: the peak 8 % high, 3.5 % with the chord); across s it
+// stays, which is why reuse_across must be small (docs/benchmarks.md, "Reusing a point's
+// evaluation").
+Eigen::Matrix2d reused_response(const Eigen::Matrix2d& P_e, const Eigen::Matrix4d& A,
+                                const Eigen::Matrix2d& s, const Eigen::Matrix2d& y,
+                                const Eigen::Matrix2d& d) {
+  // Mat4 row 2i+J holds P_iJ, column 2k+L F_kL: the row-major flattening of the 2x2 matrices.
+  auto flat = [](const Eigen::Matrix2d& m) {
+    return Eigen::Vector4d(m(0, 0), m(0, 1), m(1, 0), m(1, 1));
+  };
+  const Eigen::Vector4d sv = flat(s), yv = flat(y), dv = flat(d);
+  const double ss = sv.squaredNorm();
+  Eigen::Vector4d change;
+  if (std::sqrt(ss) >= kSecantMinChange) {
+    const double along = sv.dot(dv) / ss;
+    change = along * yv + A * (dv - along * sv);
+  } else {
+    change = A * dv;
+  }
+  Eigen::Matrix2d P = P_e;
+  P(0, 0) += change(0), P(0, 1) += change(1), P(1, 0) += change(2), P(1, 1) += change(3);
+  return P;
+}
+
 void RevMaterial::evaluate(std::span<const fem::Mat2> F_trial, std::span<fem::Mat2> P,
                            std::span<fem::Mat4> A, fem::TangentRequest tangent) {
   const std::size_t n = converged_.size();
@@ -507,41 +543,69 @@ void RevMaterial::evaluate(std::span<const fem::Mat2> F_trial, std::span<fem::Ma
   const bool want_tangent = tangent == fem::TangentRequest::consistent;
   if (want_tangent && A.size() != n) throw fem::Error("RevMaterial: tangent span of wrong size");
   const auto started = std::chrono::steady_clock::now();
+  // 0. Reuse (reuse_along / reuse_across): a point whose trial F is close enough to the F it was
+  // last evaluated at, from the same converged state, keeps that evaluation. Every process
+  // decides alike from the same numbers, and the exchange is given the point's last F (a remote
+  // evaluator recomputes exactly that result), so the numbers never depend on where the points
+  // are evaluated.
+  std::vector<char> reuse(n, 0);
+  std::vector<fem::Mat2> F_evaluated(F_trial.begin(), F_trial.end());
+  last_reused_ = 0;
+  if (options_.reuse_along > 0.0 && want_tangent)
+    for (std::size_t q = 0; q < n; ++q)
+      if (reusable_[q] && reuse_allowed(trial_F_[q] - converged_F_[q], F_trial[q] - trial_F_[q],
+                                        options_.reuse_along, options_.reuse_across)) {
+        reuse[q] = 1;
+        F_evaluated[q] = trial_F_[q];
+        ++last_reused_;
+      }
   // 1. The points owned here, on the thread pool; 2. the others through the exchange.
   const std::vector<std::size_t> mine = exchange_->owned(n);
-  trial_results_.assign(n, PointResult{});
+  if (trial_results_.size() != n) trial_results_.assign(n, PointResult{});
+  for (std::size_t q = 0; q < n; ++q)
+    if (!reuse[q]) trial_results_[q] = PointResult{};
   std::mutex progress_mutex;
   std::size_t done = 0;
   pool_->parallel_for(mine.size(), [&](std::size_t k) {
     const std::size_t q = mine[k];
-    trial_results_[q] =
-        evaluate_rev_point(converged_[q], F_trial[q], want_tangent, options_, &trial_[q]);
+    if (!reuse[q])
+      trial_results_[q] =
+          evaluate_rev_point(converged_[q], F_trial[q], want_tangent, options_, &trial_[q]);
     if (point_progress_) {
       const std::lock_guard<std::mutex> lock(progress_mutex);
       point_progress_(++done, mine.size());
     }
   });
-  exchange_->share(F_trial, want_tangent, trial_results_);
+  exchange_->share(F_evaluated, want_tangent, trial_results_);
   timing_.evaluate_wall_s +=
       std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
-  for (std::size_t q : mine) {
-    timing_.dem_thread_s += trial_results_[q].dem_seconds;
-    timing_.tangent_thread_s += trial_results_[q].tangent_seconds;
-  }
+  for (std::size_t q : mine)
+    if (!reuse[q]) {
+      timing_.dem_thread_s += trial_results_[q].dem_seconds;
+      timing_.tangent_thread_s += trial_results_[q].tangent_seconds;
+    }
   ++evaluations_;
   ++timing_.evaluations;
-  for (const PointResult& r : trial_results_) timing_.dem_steps += r.dem_steps;
+  timing_.reused += last_reused_;
+  for (std::size_t q = 0; q < n; ++q)
+    if (!reuse[q]) timing_.dem_steps += trial_results_[q].dem_steps;
   last_relax_steps_ = 0;
   std::size_t capped = 0;
   const bool secant = want_tangent && options_.secant_tangent;
   for (std::size_t q = 0; q < n; ++q) {
     const PointResult& r = trial_results_[q];
     P[q] = r.P;
-    trial_F_[q] = F_trial[q];
+    if (reuse[q])
+      P[q] = reused_response(r.P, r.A, F_evaluated[q] - converged_F_[q], r.P - converged_P_[q],
+                             F_trial[q] - F_evaluated[q]);
+    trial_F_[q] = F_evaluated[q];
+    // Reusable by the next evaluate() only with a tangent to linearize with.
+    reusable_[q] = want_tangent && r.failure.empty() ? 1 : 0;
     if (secant)
-      A[q] = secant_corrected_tangent(r.A, F_trial[q] - converged_F_[q], r.P - converged_P_[q]);
+      A[q] = secant_corrected_tangent(r.A, trial_F_[q] - converged_F_[q], r.P - converged_P_[q]);
     else if (want_tangent)
       A[q] = r.A;
+    if (reuse[q]) continue;  // (its relaxation was counted when it was evaluated)
     last_relax_steps_ += r.relax_steps;
     capped += r.relax_steps >= options_.max_relax_steps ? 1 : 0;
   }
@@ -597,6 +661,7 @@ void RevMaterial::commit() {
     converged_F_[q] = trial_F_[q];
     converged_P_[q] = trial_results_[q].P;
   }
+  reusable_.assign(converged_.size(), 0);  // evaluations from the previous converged state
   exchange_->committed(converged_);
 }
 

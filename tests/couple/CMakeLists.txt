@@ -88,6 +88,13 @@ if(TARGET femdem::couple_mpi)
             ${data}/tiny.yaml ${CMAKE_CURRENT_BINARY_DIR}/mpi-tiny)
   set_tests_properties(couple.mpi_ranks_equal_in_process PROPERTIES TIMEOUT 600
     PASS_REGULAR_EXPRESSION "1 and 2 ranks agree exactly")
+  # The same on the scene with distinct seeds, the secant tangent and reused evaluations
+  # (law.reuse: each rank decides from the same numbers which of its points it reuses).
+  add_test(NAME couple.mpi_ranks_equal_in_process_seeds
+    COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/mpi_identity.sh ${MPIEXEC_PROGRAM} $<TARGET_FILE:femdem>
+            ${data}/tiny_seeds.yaml ${CMAKE_CURRENT_BINARY_DIR}/mpi-tiny-seeds)
+  set_tests_properties(couple.mpi_ranks_equal_in_process_seeds PROPERTIES TIMEOUT 600
+    PASS_REGULAR_EXPRESSION "1 and 2 ranks agree exactly")
 endif()
 # The Gauss-point scaling benchmark (bench/couple/points.sh) on its smallest mesh: it runs, its
 # table has the columns, and threads / ranks give the 1-thread numbers.
@@ -218,6 +225,25 @@ if(FEMDEM_PLOT_PYTHON_OK)
   set_tests_properties(couple.stall_iterations_at_floor PROPERTIES TIMEOUT 300 LABELS restart
     PASS_REGULAR_EXPRESSION "resumed = uninterrupted")
 endif()
+
+# law.reuse (docs/couple.md, "Reusing a point's evaluation"): the error against the run without
+# reuse falls with the limits, DEM steps are saved, and a resumed run is the uninterrupted one
+# (tests/couple/reuse.sh).
+add_test(NAME couple.reuse
+  COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/reuse.sh $<TARGET_FILE:femdem> ${data}/tiny.yaml
+          ${CMAKE_CURRENT_BINARY_DIR}/reuse)
+set_tests_properties(couple.reuse PROPERTIES TIMEOUT 300 LABELS restart
+  PASS_REGULAR_EXPRESSION "resumed = uninterrupted")
+# The reuse benchmark (bench/couple/reuse.sh) on the tiny scene (PAPER: the scene it edits;
+# SCENES=paper leaves its mesh and loading): it runs and writes a row per variant.
+add_test(NAME couple.bench_reuse_smoke
+  COMMAND sh -c "set -u; d=${CMAKE_CURRENT_BINARY_DIR}/bench-reuse; \
+    env BIN=$<TARGET_FILE_DIR:femdem> PAPER=${data}/tiny.yaml SCENES=paper VARIANTS='off 0.2:0.02' \
+      sh ${PROJECT_SOURCE_DIR}/bench/couple/reuse.sh $d 1 || exit 1; \
+    test $(wc -l < $d/reuse.csv) -eq 3 && grep -q '^  reuse: {along: 0.2, across: 0.02}$' $d/paper-0.2_0.02-1.yaml && \
+    echo 'reuse benchmark: 2 variants written'")
+set_tests_properties(couple.bench_reuse_smoke PROPERTIES TIMEOUT 300 LABELS workflow
+  PASS_REGULAR_EXPRESSION "reuse benchmark: 2 variants written")
 
 # law.secant_tangent (docs/couple.md, "The secant tangent"): off, on and before_peak on the noisy
 # peak; before_peak is on's run until its switch past the peak, with fewer REV evaluations than

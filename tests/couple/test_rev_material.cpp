@@ -396,6 +396,107 @@ TEST_CASE("secant tangent: RevMaterial corrects the tangent from the converged F
   CHECK(Ab[0] == Aa[0]);
 }
 
+TEST_CASE("reuse: the change since the last evaluation, along and across its increment",
+          "[couple]") {
+  Eigen::Matrix2d s, across;
+  s << -1e-3, 2e-4, 2e-4, 5e-4;
+  across << 5e-4, 1e-4, -1e-4, 1e-3;  // Frobenius-orthogonal to s
+  REQUIRE(std::abs(s.cwiseProduct(across).sum()) < 1e-20);
+  across *= s.norm() / across.norm();  // |across| = |s|
+  CHECK(couple::reuse_allowed(s, 0.1 * s, 0.1, 0.02));
+  CHECK(couple::reuse_allowed(s, -0.1 * s, 0.1, 0.02));
+  CHECK_FALSE(couple::reuse_allowed(s, 0.11 * s, 0.1, 0.02));
+  CHECK(couple::reuse_allowed(s, 0.05 * s + 0.019 * across, 0.1, 0.02));
+  CHECK_FALSE(couple::reuse_allowed(s, 0.05 * s + 0.021 * across, 0.1, 0.02));
+  CHECK_FALSE(couple::reuse_allowed(s, 0.021 * across, 0.1, 0.02));
+  // A point evaluated where it started (s = 0) keeps its evaluation only for the same F.
+  CHECK(couple::reuse_allowed(Eigen::Matrix2d::Zero(), Eigen::Matrix2d::Zero(), 0.1, 0.02));
+  CHECK_FALSE(couple::reuse_allowed(Eigen::Matrix2d::Zero(), 1e-12 * s, 0.1, 0.02));
+}
+
+TEST_CASE("reuse: a point close to its last evaluation keeps it, along its chord", "[couple]") {
+  RevLawOptions plain = fast_options(), reusing = plain;
+  reusing.reuse_along = 0.05;
+  reusing.reuse_across = 0.02;
+  RevMaterial a({small_rev()}, plain), b({small_rev()}, reusing);
+  a.initialize(2);
+  b.initialize(2);
+  const Eigen::Matrix2d F0 = dem::deformation_gradient(b.converged_state(0));
+  std::vector<fem::Mat2> F{trial_F(), trial_F(-0.5)}, Pa(2), Pb(2);
+  std::vector<fem::Mat4> Aa(2), Ab(2);
+  // The first evaluation from a converged state has nothing to reuse.
+  a.evaluate(F, Pa, Aa, fem::TangentRequest::consistent);
+  b.evaluate(F, Pb, Ab, fem::TangentRequest::consistent);
+  CHECK(b.last_reused() == 0);
+  CHECK(Pa == Pb);
+  CHECK(Aa == Ab);
+  const std::vector<fem::Mat2> F_first = F, P_first = Pa;
+  const std::vector<fem::Mat4> A_first = Aa;
+  // Point 0 moves by 1 % of its increment (reused), point 1 by 20 % (evaluated again).
+  F[0] = F_first[0] + 0.01 * (F_first[0] - F0);
+  F[1] = F_first[1] + 0.2 * (F_first[1] - F0);
+  const std::uint64_t steps_a = a.timing().dem_steps, steps_b = b.timing().dem_steps;
+  a.evaluate(F, Pa, Aa, fem::TangentRequest::consistent);
+  b.evaluate(F, Pb, Ab, fem::TangentRequest::consistent);
+  CHECK(b.last_reused() == 1);
+  CHECK(b.timing().reused == 1);
+  CHECK(b.timing().dem_steps - steps_b < a.timing().dem_steps - steps_a);  // one point driven
+  CHECK(Pb[1] == Pa[1]);
+  CHECK(Ab[1] == Aa[1]);
+  CHECK(Ab[0] == A_first[0]);
+  // Along the point's own increment s = F - F_n, its chord: P_n + 1.01 (P - P_n).
+  const Eigen::Matrix2d P0 = couple::first_piola(a.converged_cauchy(0), F0);
+  CHECK(rel(Pb[0], P_first[0] + 0.01 * (P_first[0] - P0)) < 1e-12);
+  CHECK(rel(Pb[0], Pa[0]) < 1e-2);  // close to the REV's own response at F[0]
+  // Across s, the tangent: a move orthogonal to s (Frobenius) by 1 % of |s|.
+  const Eigen::Matrix2d s0 = F_first[0] - F0;
+  Eigen::Matrix2d across;
+  across << 1.0, -2.0, 0.5, 3.0;
+  across -= (across.cwiseProduct(s0).sum() / s0.squaredNorm()) * s0;
+  across *= 0.01 * s0.norm() / across.norm();
+  F[0] = F_first[0] + across;
+  b.evaluate(F, Pb, Ab, fem::TangentRequest::consistent);
+  CHECK(b.last_reused() == 2);  // point 1 too: F[1] is where it was last evaluated
+  Eigen::Matrix2d linearized = P_first[0];
+  for (int i = 0; i < 2; ++i)
+    for (int J = 0; J < 2; ++J)
+      for (int k = 0; k < 2; ++k)
+        for (int L = 0; L < 2; ++L)
+          linearized(i, J) += A_first[0](2 * i + J, 2 * k + L) * across(k, L);
+  CHECK(rel(Pb[0], linearized) < 1e-12);
+  CHECK(Pb[1] == Pa[1]);
+  // A reused point's REV stays at the F of its last evaluation: committed, its state is that of
+  // a material that evaluated point 0 at F_first[0] and point 1 at F[1].
+  b.commit();
+  RevMaterial c({small_rev()}, plain);
+  c.initialize(2);
+  std::vector<fem::Mat2> F_c{F_first[0], F[1]}, Pc(2);
+  std::vector<fem::Mat4> Ac(2);
+  c.evaluate(F_c, Pc, Ac, fem::TangentRequest::consistent);
+  c.commit();
+  CHECK(b.converged_state(0).sx == c.converged_state(0).sx);
+  CHECK(b.converged_state(1).sx == c.converged_state(1).sx);
+  // After the commit the old evaluations are from another converged state: none reused, and the
+  // responses are those of c from the same states.
+  const std::vector<fem::Mat2> F_next{trial_F(2.0), trial_F(1.0)};
+  b.evaluate(F_next, Pb, Ab, fem::TangentRequest::consistent);
+  c.evaluate(F_next, Pc, Ac, fem::TangentRequest::consistent);
+  CHECK(b.last_reused() == 0);
+  CHECK(Pb == Pc);
+  // The same F again: both reused, P and A unchanged.
+  b.evaluate(F_next, Pa, Aa, fem::TangentRequest::consistent);
+  CHECK(b.last_reused() == 2);
+  CHECK(Pa == Pb);
+  CHECK(Aa == Ab);
+  // An evaluation without a tangent reuses nothing and leaves nothing to reuse (no tangent to
+  // linearize with).
+  b.evaluate(F_next, Pa, Aa, fem::TangentRequest::none);
+  CHECK(b.last_reused() == 0);
+  b.evaluate(F_next, Pa, Aa, fem::TangentRequest::consistent);
+  CHECK(b.last_reused() == 0);
+  CHECK(Pa == Pb);
+}
+
 // Hill-Mandel at one Gauss point: the macro work sum 1/2 (P_n + P_n+1) : (F_n+1 - F_n) (per unit
 // reference area) against the work done on the REV cell along its own path. They differ by the
 // stress the REV carries during its drive beyond its relaxed end states (rate effect), which

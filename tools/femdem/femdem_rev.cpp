@@ -51,11 +51,11 @@ int main(int argc, char** argv) {
       const double wall =
           std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
       std::printf(
-          "server %d/%d: %lld requests, %lld gathers, %lld moves, %llu DEM steps, %.2f s (read "
-          "%.3f, evaluate %.3f, write %.3f)\n",
+          "server %d/%d: %lld requests, %lld gathers, %lld moves, %llu DEM steps, %llu points "
+          "reused, %.2f s (read %.3f, evaluate %.3f, write %.3f)\n",
           part, parts, report.requests, report.gathers, report.moves,
-          (unsigned long long)report.dem_steps, wall, report.read_s, report.evaluate_s,
-          report.write_s);
+          (unsigned long long)report.dem_steps, (unsigned long long)report.reused, wall,
+          report.read_s, report.evaluate_s, report.write_s);
       return 0;
     }
     const femdem::couple::PartReport report = femdem::couple::evaluate_request_part(

@@ -28,6 +28,11 @@ law:
   # secant_tangent is off (14 Dec 2026, docs/benchmarks.md "The secant tangent"): before_peak
   # took 0.82 of the DEM steps to 1 % but 1.05 times them over the whole case (4.03e8), the
   # softening branch after it costing more; on after the peak costs 1.22 times per 0.1 %.
+  # Reuse of a point's evaluation within an increment (15 Dec 2026, docs/couple.md "Reusing a
+  # point's evaluation", docs/benchmarks.md): the whole case in 1040 s against 1890 s (2.11e8
+  # DEM steps against 3.83e8), peak 1.895 against 1.904, the curve on the other's. 0.3 / 0.03
+  # took 1015 s but moved the peak to 1.861; 0.1 across raised it 5.6 %.
+  reuse: {along: 0.2, across: 0.02}
 # Newton: the tolerance must sit above the REVs' relaxation noise in P(F) (docs/couple.md, the
 # rule tying the two). Before the peak 2e-2 is above it; after the peak the 400-grain REVs in
 # the band leave |R|/ref at 2e-2 .. 4e-2 whatever the step (measured: femdem run with

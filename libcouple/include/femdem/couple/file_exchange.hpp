@@ -77,7 +77,10 @@ class RevServers {
 struct ServeReport {
   long long requests = 0, gathers = 0;
   long long moves = 0;  ///< requests with a new split whose states this server read from files
-  std::uint64_t dem_steps = 0;
+  std::uint64_t dem_steps = 0;  ///< of the points driven (not those answered again)
+  /// Points asked again at the F of the server's last answer, from the same converged states
+  /// (law.reuse), answered without a DEM run.
+  std::uint64_t reused = 0;
   double read_s = 0, evaluate_s = 0, write_s = 0;
 };
 ServeReport serve_requests(const std::filesystem::path& directory, int part, int parts, int threads,

@@ -61,6 +61,13 @@ struct RevLawOptions {
   /// own response over the increment so far (secant_corrected_tangent), where that response is
   /// stiffening along the change (not at softening points, whose secant is relaxation noise).
   bool secant_tangent = false;
+  /// Reuse of an evaluation within the Newton iterations of an increment (law.reuse, docs/couple.md
+  /// "Reusing a point's evaluation"). A point last evaluated at F_e, which took it from the
+  /// converged (F_n, P_n) by s = F_e - F_n to P_e, is not driven again for a trial F whose change
+  /// d = F - F_e has a part along s of at most reuse_along |s| and a part across s of at most
+  /// reuse_across |s| (Frobenius). Its response is then P_e plus, along s, its own chord
+  /// (P_e - P_n per unit of s) and, across s, its tangent: reused_response(). 0: off.
+  double reuse_along = 0.0, reuse_across = 0.0;
 };
 
 /// The time step an REV is driven and relaxed with from `start` (RevLawOptions::loading_time_step
@@ -153,6 +160,17 @@ std::size_t serialized_state_size(const dem::RevState& state);
 void write_state(const dem::RevState& state, std::span<double> out);
 dem::RevState read_state(std::span<const double> data, std::size_t& offset);
 
+/// Whether a point evaluated at F_e = F_n + s may keep that evaluation for a trial F_e + d
+/// (RevLawOptions::reuse_along / reuse_across): the parts of d along and across s within
+/// along |s| and across |s|. A point that has not moved (d = 0) always may.
+bool reuse_allowed(const Eigen::Matrix2d& s, const Eigen::Matrix2d& d, double along, double across);
+/// The response of a reused point at F_e + d: P_e + (s : d / s : s) y + A : d_across, with y =
+/// P_e - P_n its change over s and d_across = d - (s : d / s : s) s (A alone where |s| <
+/// kSecantMinChange).
+Eigen::Matrix2d reused_response(const Eigen::Matrix2d& P_e, const Eigen::Matrix4d& A,
+                                const Eigen::Matrix2d& s, const Eigen::Matrix2d& y,
+                                const Eigen::Matrix2d& d);
+
 /// One REV per Gauss point. Initial states: one REV for every point, or a list of seeds (point q
 /// gets list[q % k]), plus optional weakened points (a set of point indices and their REV).
 class RevMaterial final : public fem::MaterialModel {
@@ -200,6 +218,8 @@ class RevMaterial final : public fem::MaterialModel {
   /// Totals of the last evaluate(): DEM steps of the relaxations, over all points.
   std::uint64_t last_relax_steps() const { return last_relax_steps_; }
   std::size_t evaluations() const { return evaluations_; }
+  /// Points of the last evaluate() that reused their previous evaluation (reuse_along/across).
+  std::size_t last_reused() const { return last_reused_; }
   /// Where evaluate() spent its time, summed over every call since construction: wall seconds
   /// of the calls (threads, the exchange with other processes or files included), and the
   /// thread seconds of the points evaluated in this process, in the DEM and in the tangent.
@@ -207,8 +227,9 @@ class RevMaterial final : public fem::MaterialModel {
     double evaluate_wall_s = 0.0, dem_thread_s = 0.0, tangent_thread_s = 0.0;
     /// evaluate() calls (every Newton iterate, line-search trial and cut attempt) and the DEM
     /// steps of all points in them (every point, wherever it was evaluated: the same count for
-    /// any placement).
-    std::uint64_t evaluations = 0, dem_steps = 0;
+    /// any placement). A reused point (RevLawOptions::reuse_along) adds no DEM steps; `reused`
+    /// counts the point evaluations so saved.
+    std::uint64_t evaluations = 0, dem_steps = 0, reused = 0;
   };
   const Timing& timing() const { return timing_; }
 
@@ -227,9 +248,13 @@ class RevMaterial final : public fem::MaterialModel {
   // FEM-frame F and P of the converged states and the F of the last evaluation (the secant
   // tangent's s = F_trial - F_n and y = P_trial - P_n; kept for every point, wherever it lives).
   std::vector<Eigen::Matrix2d> converged_F_, converged_P_, trial_F_;
+  // Per point: trial_results_ holds an evaluation from the current converged state (at
+  // trial_F_), with a tangent — what RevLawOptions::reuse_along/across may reuse. Cleared whenever
+  // the converged state changes (commit, load_state, initialize).
+  std::vector<char> reusable_;
   std::vector<double> converged_cemented_, converged_z_, converged_work_;
   std::uint64_t last_relax_steps_ = 0;
-  std::size_t evaluations_ = 0;
+  std::size_t evaluations_ = 0, last_reused_ = 0;
   Timing timing_;
 };
 
