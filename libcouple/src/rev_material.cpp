@@ -563,7 +563,10 @@ void RevMaterial::evaluate(std::span<const fem::Mat2> F_trial, std::span<fem::Ma
   const std::vector<std::size_t> mine = exchange_->owned(n);
   if (trial_results_.size() != n) trial_results_.assign(n, PointResult{});
   for (std::size_t q = 0; q < n; ++q)
-    if (!reuse[q]) trial_results_[q] = PointResult{};
+    if (!reuse[q]) {
+      trial_results_[q] = PointResult{};
+      reusable_[q] = 0;  // until its new result is in (an exception on the way leaves it out)
+    }
   std::mutex progress_mutex;
   std::size_t done = 0;
   pool_->parallel_for(mine.size(), [&](std::size_t k) {
