@@ -251,25 +251,32 @@ class BaseStates {
 struct Evaluated {
   std::vector<PointResult> results;
   std::vector<dem::RevState> trials;
+  std::vector<char> answered_again;  // 1: taken from `previous` (evaluate_range), no DEM run
 };
-// With `previous` (a server's answer to its last request, from the same converged states): a
-// point with previous_F's exact F gets that answer again instead of a DEM run — the same numbers,
-// since an evaluation is a function of the converged state and F (law.reuse sends a reused point
-// at the F of its last evaluation).
+// A server's last answer, from the same converged states as this request: its F, results and
+// trial states. A point asked at exactly that F gets that answer again instead of a DEM run — the
+// same numbers, since an evaluation is a function of the converged state and F (law.reuse sends a
+// reused point at the F of its last evaluation).
+struct PreviousAnswer {
+  const std::vector<double>& F;
+  const std::vector<PointResult>& results;
+  const std::vector<dem::RevState>& trials;
+};
 template <class Converged>
 Evaluated evaluate_range(const Request& request, std::size_t first, std::size_t count,
                          ThreadPool& pool, const Converged& converged,
-                         const Evaluated* previous = nullptr,
-                         const std::vector<double>* previous_F = nullptr) {
+                         const PreviousAnswer* previous = nullptr) {
   Evaluated e;
   e.results.resize(count);
   e.trials.resize(count);
+  e.answered_again.assign(count, 0);
   pool.parallel_for(count, [&](std::size_t k) {
     const std::size_t q = first + k;
     if (previous && std::equal(request.F.begin() + 4 * q, request.F.begin() + 4 * q + 4,
-                               previous_F->begin() + 4 * k)) {
+                               previous->F.begin() + 4 * k)) {
       e.results[k] = previous->results[k];
       e.trials[k] = previous->trials[k];
+      e.answered_again[k] = 1;
       return;
     }
     fem::Mat2 F;
@@ -728,9 +735,10 @@ struct ServedMaterial {
   long long base = -2, trial = -2;  // -2: none yet
   std::size_t first = 0, count = 0;
   std::vector<dem::RevState> converged, trials;
-  // The last request's answer (trials and results, its F and whether it had tangents) and the
-  // base it was computed from: reused for points asked again at the same F from that base.
-  Evaluated last;
+  // The last request's answer besides its trial states (`trials`): its results, its F, whether
+  // it had tangents, and the base it was computed from — answered again for points asked at the
+  // same F from that base.
+  std::vector<PointResult> last_results;
   std::vector<double> last_F;
   bool last_tangent = false;
   long long last_base = -3;
@@ -816,28 +824,29 @@ std::uint64_t serve_request(const std::filesystem::path& path, const std::string
   m.first = first;
   m.count = count;
   report.read_s += lap();
+  // (After a commit `trials` became `converged`: the base differs from last_base then.)
   const bool reuse = same_points && m.last_base == request.base && m.base == request.base &&
-                     m.last.results.size() == count && m.last_tangent == request.tangent;
+                     m.last_results.size() == count && m.trials.size() == count &&
+                     m.last_tangent == request.tangent;
+  const PreviousAnswer previous{m.last_F, m.last_results, m.trials};
   Evaluated evaluated = evaluate_range(
       request, first, count, pool,
       [&m](std::size_t k) -> const dem::RevState& { return m.converged[k]; },
-      reuse ? &m.last : nullptr, &m.last_F);
+      reuse ? &previous : nullptr);
   report.evaluate_s += lap();
   std::uint64_t reused_steps = 0;
-  if (reuse)
-    for (std::size_t k = 0; k < count; ++k)
-      if (std::equal(request.F.begin() + 4 * (first + k), request.F.begin() + 4 * (first + k) + 4,
-                     m.last_F.begin() + 4 * k)) {
-        ++report.reused;
-        reused_steps += evaluated.results[k].dem_steps;
-      }
+  for (std::size_t k = 0; k < count; ++k)
+    if (evaluated.answered_again[k]) {
+      ++report.reused;
+      reused_steps += evaluated.results[k].dem_steps;
+    }
   int failures = 0;
   const std::uint64_t steps =
       write_response(path.parent_path() / response_name(request.id, part, parts), request.id, part,
                      parts, first, evaluated, nullptr, pool, failures) -
       reused_steps;
-  m.trials = evaluated.trials;
-  m.last = std::move(evaluated);
+  m.trials = std::move(evaluated.trials);
+  m.last_results = std::move(evaluated.results);
   m.last_F.assign(request.F.begin() + 4 * first, request.F.begin() + 4 * (first + count));
   m.last_tangent = request.tangent;
   m.last_base = request.base;

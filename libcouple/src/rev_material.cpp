@@ -473,12 +473,15 @@ PointResult evaluate_rev_point(const dem::RevState& converged, const fem::Mat2& 
   return result;
 }
 
+namespace {
+// Mat4 row 2i+J holds P_iJ, column 2k+L F_kL: the row-major flattening of the 2x2 matrices.
+Eigen::Vector4d flat(const Eigen::Matrix2d& m) {
+  return Eigen::Vector4d(m(0, 0), m(0, 1), m(1, 0), m(1, 1));
+}
+}  // namespace
+
 Eigen::Matrix4d secant_corrected_tangent(const Eigen::Matrix4d& A, const Eigen::Matrix2d& s,
                                          const Eigen::Matrix2d& y) {
-  // Mat4 row 2i+J holds P_iJ, column 2k+L F_kL: the row-major flattening of the 2x2 matrices.
-  auto flat = [](const Eigen::Matrix2d& m) {
-    return Eigen::Vector4d(m(0, 0), m(0, 1), m(1, 0), m(1, 1));
-  };
   const Eigen::Vector4d sv = flat(s), yv = flat(y);
   const double ss = sv.squaredNorm();
   if (!(std::sqrt(ss) >= kSecantMinChange)) return A;
@@ -516,10 +519,6 @@ bool reuse_allowed(const Eigen::Matrix2d& s, const Eigen::Matrix2d& d, double al
 Eigen::Matrix2d reused_response(const Eigen::Matrix2d& P_e, const Eigen::Matrix4d& A,
                                 const Eigen::Matrix2d& s, const Eigen::Matrix2d& y,
                                 const Eigen::Matrix2d& d) {
-  // Mat4 row 2i+J holds P_iJ, column 2k+L F_kL: the row-major flattening of the 2x2 matrices.
-  auto flat = [](const Eigen::Matrix2d& m) {
-    return Eigen::Vector4d(m(0, 0), m(0, 1), m(1, 0), m(1, 1));
-  };
   const Eigen::Vector4d sv = flat(s), yv = flat(y), dv = flat(d);
   const double ss = sv.squaredNorm();
   Eigen::Vector4d change;
