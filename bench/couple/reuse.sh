@@ -1,11 +1,12 @@
 #!/bin/sh
 # Reusing a point's evaluation (law.reuse, docs/couple.md "Reusing a point's evaluation"): the
-# paper scene's settings with reuse off or at given along / across limits.
+# paper scene's settings with reuse off or at given along / across (/ previous) limits.
 #
 #   sh bench/couple/reuse.sh [OUT] [ROUNDS]
 #
 # For each scene of SCENES (default "paper-2pct") and each variant of VARIANTS (default
-# "off 0.2:0.02 0.1:0.1"; ALONG:ACROSS, or off), ROUNDS interleaved rounds, 2 threads each:
+# "off 0.2:0.02 0.1:0.1"; ALONG:ACROSS, ALONG:ACROSS:PREVIOUS for two chords, or off), ROUNDS
+# interleaved rounds, 2 threads each:
 # OUT/reuse.csv (one run_summary.py row per run) and each run's history.csv and timing.csv under
 # OUT/. The scenes are workflows/paper-biaxial/paper.yaml (its law and Newton settings) with
 #   2x4-5pct    the 2 x 4 Q8 mesh (32 REVs), the weak element in cell (0, 1), to 5 % in 50
@@ -33,9 +34,11 @@ scene() {
   if [ "$2" = off ]; then
     sed -e '/^  reuse:/d' -e "$edit" "$paper"
   else
-    along=${2%%:*} across=${2#*:}
-    sed -e '/^  reuse:/d' -e "$edit" -e "s/^law:.*/law:\n  reuse: {along: $along, across: $across}/" \
-      "$paper"
+    along=${2%%:*} rest=${2#*:}
+    across=${rest%%:*} previous=
+    [ "$rest" = "$across" ] || previous=", previous: ${rest#*:}"
+    sed -e '/^  reuse:/d' -e "$edit" \
+      -e "s/^law:.*/law:\n  reuse: {along: $along, across: $across$previous}/" "$paper"
   fi
 }
 round=1

@@ -201,13 +201,16 @@ BiaxialScene parse_biaxial_scene(const YAML::Node& root, const std::filesystem::
     s.law.perturbation = c.positive(law, "law.", "perturbation", s.law.perturbation);
     if (const YAML::Node r = law["reuse"]) {
       if (!r.IsMap()) c.fail("law.reuse", "expected a map {along: a, across: b}");
-      c.keys(r, "law.reuse", {"along", "across"});
+      c.keys(r, "law.reuse", {"along", "across", "previous"});
       s.law.reuse_along = c.number(r, "law.reuse.", "along", 0.0);
       s.law.reuse_across = c.number(r, "law.reuse.", "across", 0.0);
       if (!(s.law.reuse_along >= 0.0 && s.law.reuse_along < 1.0))
         c.fail("law.reuse.along", "expected a number in [0, 1)");
       if (!(s.law.reuse_across >= 0.0 && s.law.reuse_across < 1.0))
         c.fail("law.reuse.across", "expected a number in [0, 1)");
+      s.law.reuse_previous = c.number(r, "law.reuse.", "previous", 0.0);
+      if (!(s.law.reuse_previous >= 0.0 && s.law.reuse_previous <= 2.0))
+        c.fail("law.reuse.previous", "expected a number in [0, 2]");
     }
     if (law["secant_tangent"]) {
       const std::string mode = c.get<std::string>(law, "law.", "secant_tangent", "off");

@@ -376,6 +376,7 @@ void RevMaterial::derive_converged_outputs() {
   trial_F_ = converged_F_;
   trial_results_.clear();
   reusable_.assign(n, 0);
+  has_previous_.assign(has_previous_.size(), 0);
 }
 
 void RevMaterial::initialize(std::size_t n) {
@@ -533,6 +534,46 @@ Eigen::Matrix2d reused_response(const Eigen::Matrix2d& P_e, const Eigen::Matrix4
   return P;
 }
 
+ChordSplit split_on_chords(const ReuseChords& chords, const Eigen::Matrix2d& d) {
+  const Eigen::Vector4d sv = flat(chords.s), tv = flat(chords.t), dv = flat(d);
+  ChordSplit split;
+  const double ss = sv.squaredNorm();
+  Eigen::Vector4d rest = dv;
+  if (ss > 0.0) {
+    split.along = sv.dot(dv) / ss;
+    rest -= split.along * sv;
+    const Eigen::Vector4d t_across = tv - (sv.dot(tv) / ss) * sv;
+    const double tt = t_across.squaredNorm();
+    if (std::sqrt(tt) >= kSecantMinChange) {
+      split.beside = t_across.dot(rest) / tt;
+      rest -= split.beside * t_across;
+    }
+  }
+  split.rest << rest(0), rest(1), rest(2), rest(3);
+  return split;
+}
+
+bool reuse_allowed(const ReuseChords& chords, const Eigen::Matrix2d& d, double along_limit,
+                   double across_limit, double previous_limit) {
+  if (!(chords.s.squaredNorm() > 0.0)) return d.isZero(0.0);
+  const ChordSplit split = split_on_chords(chords, d);
+  return std::abs(split.along) <= along_limit && std::abs(split.beside) <= previous_limit &&
+         split.rest.norm() <= across_limit * chords.s.norm();
+}
+
+Eigen::Matrix2d reused_response(const Eigen::Matrix2d& P_e, const Eigen::Matrix4d& A,
+                                const ReuseChords& chords, const Eigen::Matrix2d& d) {
+  if (!(chords.s.norm() >= kSecantMinChange)) return reused_response(P_e, A, chords.s, chords.y, d);
+  const ChordSplit split = split_on_chords(chords, d);
+  const double c = flat(chords.s).dot(flat(chords.t)) / chords.s.squaredNorm();
+  const Eigen::Vector4d change = split.along * flat(chords.y) +
+                                 split.beside * (flat(chords.z) - c * flat(chords.y)) +
+                                 A * flat(split.rest);
+  Eigen::Matrix2d P = P_e;
+  P(0, 0) += change(0), P(0, 1) += change(1), P(1, 0) += change(2), P(1, 1) += change(3);
+  return P;
+}
+
 void RevMaterial::evaluate(std::span<const fem::Mat2> F_trial, std::span<fem::Mat2> P,
                            std::span<fem::Mat4> A, fem::TangentRequest tangent) {
   const std::size_t n = converged_.size();
@@ -550,19 +591,41 @@ void RevMaterial::evaluate(std::span<const fem::Mat2> F_trial, std::span<fem::Ma
   std::vector<char> reuse(n, 0);
   std::vector<fem::Mat2> F_evaluated(F_trial.begin(), F_trial.end());
   last_reused_ = 0;
+  const bool two_chords = options_.reuse_previous > 0.0;
+  if (two_chords && has_previous_.size() != n) {
+    has_previous_.assign(n, 0);
+    previous_F_.resize(n);
+    previous_P_.resize(n);
+  }
+  auto chords_of = [&](std::size_t q) {
+    const Eigen::Matrix2d& P_e = trial_results_[q].P;
+    return ReuseChords{trial_F_[q] - converged_F_[q], P_e - converged_P_[q],
+                       trial_F_[q] - previous_F_[q], P_e - previous_P_[q]};
+  };
   if (options_.reuse_along > 0.0 && want_tangent)
-    for (std::size_t q = 0; q < n; ++q)
-      if (reusable_[q] && reuse_allowed(trial_F_[q] - converged_F_[q], F_trial[q] - trial_F_[q],
-                                        options_.reuse_along, options_.reuse_across)) {
+    for (std::size_t q = 0; q < n; ++q) {
+      if (!reusable_[q]) continue;
+      const bool allowed =
+          two_chords && has_previous_[q]
+              ? reuse_allowed(chords_of(q), F_trial[q] - trial_F_[q], options_.reuse_along,
+                              options_.reuse_across, options_.reuse_previous)
+              : reuse_allowed(trial_F_[q] - converged_F_[q], F_trial[q] - trial_F_[q],
+                              options_.reuse_along, options_.reuse_across);
+      if (allowed) {
         reuse[q] = 1;
         F_evaluated[q] = trial_F_[q];
         ++last_reused_;
       }
+    }
   // 1. The points owned here, on the thread pool; 2. the others through the exchange.
   const std::vector<std::size_t> mine = exchange_->owned(n);
   if (trial_results_.size() != n) trial_results_.assign(n, PointResult{});
   for (std::size_t q = 0; q < n; ++q)
     if (!reuse[q]) {
+      if (two_chords) {  // its last evaluation becomes the one before
+        has_previous_[q] = reusable_[q];
+        if (reusable_[q]) previous_F_[q] = trial_F_[q], previous_P_[q] = trial_results_[q].P;
+      }
       trial_results_[q] = PointResult{};
       reusable_[q] = 0;  // until its new result is in (an exception on the way leaves it out)
     }
@@ -598,8 +661,10 @@ void RevMaterial::evaluate(std::span<const fem::Mat2> F_trial, std::span<fem::Ma
     const PointResult& r = trial_results_[q];
     P[q] = r.P;
     if (reuse[q])
-      P[q] = reused_response(r.P, r.A, F_evaluated[q] - converged_F_[q], r.P - converged_P_[q],
-                             F_trial[q] - F_evaluated[q]);
+      P[q] = two_chords && has_previous_[q]
+                 ? reused_response(r.P, r.A, chords_of(q), F_trial[q] - F_evaluated[q])
+                 : reused_response(r.P, r.A, F_evaluated[q] - converged_F_[q],
+                                   r.P - converged_P_[q], F_trial[q] - F_evaluated[q]);
     trial_F_[q] = F_evaluated[q];
     // Reusable by the next evaluate() only with a tangent to linearize with.
     reusable_[q] = want_tangent && r.failure.empty() ? 1 : 0;
@@ -664,6 +729,7 @@ void RevMaterial::commit() {
     converged_P_[q] = trial_results_[q].P;
   }
   reusable_.assign(converged_.size(), 0);  // evaluations from the previous converged state
+  has_previous_.assign(has_previous_.size(), 0);
   exchange_->committed(converged_);
 }
 

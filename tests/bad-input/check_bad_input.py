@@ -400,6 +400,12 @@ def main():
     cases.append(Case("femdem run scene", "valid (the fixture)",
                       lambda p: write_bytes(p, couple_valid.encode()), [], valid=True))
     for name, make in FILE_LEVEL:
+        if name == "truncated to half":
+            # Cut in the middle of the key 'tangent', near the half: the exact half moves with
+            # the length of the REV file's path (the work folder), and in a short one it fell
+            # after a complete line, leaving a valid scene that runs.
+            cut = couple_valid.index("tangent:") + 4
+            make = lambda p, v, c=cut: write_bytes(p, v[:c])
         cases.append(Case("femdem run scene", name,
                           lambda p, m=make: m(p, couple_valid.encode()), ["scene.yaml"]))
     for key, old, bad, label in [
@@ -429,6 +435,8 @@ def main():
             ("law.reuse", "tangent: elastic", "tangent: elastic\n  reuse: 0.2", "not a map"),
             ("law.reuse.across", "tangent: elastic",
              "tangent: elastic\n  reuse: {along: 0.2, across: 1.5}", "out of range"),
+            ("law.reuse.previous", "tangent: elastic",
+             "tangent: elastic\n  reuse: {along: 0.2, across: 0.05, previous: -1}", "negative"),
             ("threads", "threads: 1", "threads: 1000000000", "huge"),
             ("imperfection.cells", "threads: 1", "threads: 1\nimperfection: {cells: [[a, b]]}",
              "string where integer"),

@@ -64,13 +64,6 @@ if cmp -s "$d/before_peak.csv" "$d/old.csv"; then
 fi
 # 4. With the secant on, killed inside the 3rd checkpoint write and resumed from the 2nd: the
 # converged F and P saved with the REV states continue the secant bit for bit.
-cut -d, -f10 --complement "$d/on/history.csv" > "$d/on.csv"
-if FEMDEM_TEST_KILL_IN_CHECKPOINT=3 "$femdem" run --scene "$d/on.yaml" --out "$d/killed-on" --quiet > /dev/null 2>&1; then
-  echo "FAIL: not killed (on)"; exit 1
-fi
-grep -q '^increment = 2$' "$d/killed-on/checkpoints/manifest.txt" || { echo "FAIL: checkpoint 2 not the latest (on)"; exit 1; }
-"$femdem" run --resume "$d/killed-on" --quiet > /dev/null 2>&1
-cut -d, -f10 --complement "$d/killed-on/history.csv" > "$d/killed-on.csv"
-cmp -s "$d/on.csv" "$d/killed-on.csv" || { echo "FAIL: resumed run with the secant on differs from the uninterrupted one"; exit 1; }
+sh "$(dirname "$0")/kill_and_resume.sh" "$femdem" "$d/on.yaml" "$d/on" "$d/killed-on" 3
 echo "secant tangent: off, on, before_peak completed to 1.2 %; switched off at increment $switch;" \
   "$secant_n REV evaluations to there against $off_n; resumed = uninterrupted"

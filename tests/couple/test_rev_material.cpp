@@ -497,6 +497,129 @@ TEST_CASE("reuse: a point close to its last evaluation keeps it, along its chord
   CHECK(Pa == Pb);
 }
 
+// The two-chord model (law.reuse.previous) is the affine function through the point's three
+// known states in their plane, the tangent outside it: exact for an affine material law whose
+// linear part is A, and through the known points for any A.
+TEST_CASE("reuse with two chords: the affine model through the three known points", "[couple]") {
+  Eigen::Matrix4d C;  // an affine law P = P0 + C : F, not symmetric
+  C << 3.0, 0.4, -0.2, 1.1, 0.3, 2.0, 0.5, -0.4, 0.1, 0.6, 2.5, 0.2, 0.9, -0.3, 0.1, 4.0;
+  Eigen::Matrix2d P0;
+  P0 << -1.0, 0.1, 0.2, -1.5;
+  auto law = [&](const Eigen::Matrix2d& F) {
+    const Eigen::Vector4d f(F(0, 0), F(0, 1), F(1, 0), F(1, 1));
+    const Eigen::Vector4d p = C * f;
+    Eigen::Matrix2d P = P0;
+    P(0, 0) += p(0), P(0, 1) += p(1), P(1, 0) += p(2), P(1, 1) += p(3);
+    return P;
+  };
+  Eigen::Matrix2d F_n = Eigen::Matrix2d::Identity(), F_p, F_e;
+  F_p << 0.999, 2e-4, -1e-4, 1.0004;
+  F_e << 0.9985, 3e-4, 2e-4, 1.0011;
+  const couple::ReuseChords chords{F_e - F_n, law(F_e) - law(F_n), F_e - F_p, law(F_e) - law(F_p)};
+  Eigen::Matrix2d out_of_plane;  // a direction orthogonal to the plane of s and t
+  out_of_plane << 1e-4, -3e-4, 2e-4, 5e-5;
+  const Eigen::Matrix2d t_across =
+      chords.t - (chords.s.cwiseProduct(chords.t).sum() / chords.s.squaredNorm()) * chords.s;
+  for (const Eigen::Matrix2d* e : {&chords.s, &t_across})
+    out_of_plane -= (out_of_plane.cwiseProduct(*e).sum() / e->squaredNorm()) * *e;
+  // The split reconstructs d, its rest is orthogonal to s and to t.
+  const Eigen::Matrix2d d = 0.1 * chords.s - 0.7 * chords.t + out_of_plane;
+  const couple::ChordSplit split = couple::split_on_chords(chords, d);
+  CHECK(rel(split.along * chords.s + split.beside * t_across + split.rest, d) < 1e-12);
+  CHECK(std::abs(split.rest.cwiseProduct(chords.s).sum()) < 1e-12 * d.squaredNorm());
+  CHECK(std::abs(split.rest.cwiseProduct(chords.t).sum()) < 1e-12 * d.squaredNorm());
+  CHECK(split.beside == Approx(-0.7).epsilon(1e-9));
+  // With A = C the model is the law itself, in and out of the plane.
+  CHECK(rel(couple::reused_response(law(F_e), C, chords, d), law(F_e + d)) < 1e-12);
+  // With another A (the elastic tangent of a REV is not its response) it still goes through
+  // the three known points and is exact in their plane.
+  const Eigen::Matrix4d A = 5.0 * Eigen::Matrix4d::Identity();
+  CHECK(rel(couple::reused_response(law(F_e), A, chords, Eigen::Matrix2d::Zero()), law(F_e)) <
+        1e-12);
+  CHECK(rel(couple::reused_response(law(F_e), A, chords, F_n - F_e), law(F_n)) < 1e-12);
+  CHECK(rel(couple::reused_response(law(F_e), A, chords, F_p - F_e), law(F_p)) < 1e-12);
+  const Eigen::Matrix2d in_plane = -0.1 * chords.s + 0.5 * chords.t;  // along s: 0.124
+  CHECK(rel(couple::reused_response(law(F_e), A, chords, in_plane), law(F_e + in_plane)) < 1e-12);
+  // Outside it, the tangent: the law plus (A - C) : rest.
+  const Eigen::Vector4d rest_v(split.rest(0, 0), split.rest(0, 1), split.rest(1, 0),
+                               split.rest(1, 1));
+  const Eigen::Vector4d error = (A - C) * rest_v;
+  Eigen::Matrix2d expected = law(F_e + d);
+  expected(0, 0) += error(0), expected(0, 1) += error(1), expected(1, 0) += error(2),
+      expected(1, 1) += error(3);
+  CHECK(rel(split.rest, out_of_plane) < 1e-9);
+  CHECK(rel(couple::reused_response(law(F_e), A, chords, d), expected) < 1e-12);
+  // The limits: along s, beside it along t, and the rest against |s|.
+  CHECK(couple::reuse_allowed(chords, in_plane, 0.2, 0.02, 1.0));
+  CHECK_FALSE(couple::reuse_allowed(chords, in_plane, 0.2, 0.02, 0.4));
+  CHECK_FALSE(couple::reuse_allowed(chords, 0.25 * chords.s, 0.2, 0.02, 1.0));
+  const Eigen::Matrix2d rest = split.rest * (0.019 * chords.s.norm() / split.rest.norm());
+  CHECK(couple::reuse_allowed(chords, in_plane + rest, 0.2, 0.02, 1.0));
+  CHECK_FALSE(couple::reuse_allowed(chords, in_plane + 1.2 * rest, 0.2, 0.02, 1.0));
+  // t along s (no second direction): one chord, the rest is all of d across s.
+  const couple::ReuseChords parallel{chords.s, chords.y, 0.5 * chords.s, 0.5 * chords.y};
+  CHECK(couple::split_on_chords(parallel, d).beside == 0.0);
+  CHECK(rel(couple::reused_response(law(F_e), A, parallel, d),
+            couple::reused_response(law(F_e), A, chords.s, chords.y, d)) < 1e-12);
+}
+
+TEST_CASE("reuse with two chords: the material keeps the evaluation before the last one",
+          "[couple]") {
+  RevLawOptions plain = fast_options(), one = plain;
+  one.reuse_along = 0.05;
+  one.reuse_across = 0.02;
+  RevLawOptions two = one;
+  two.reuse_previous = 1.0;
+  RevMaterial a({small_rev()}, plain), b({small_rev()}, one), c({small_rev()}, two);
+  for (RevMaterial* m : {&a, &b, &c}) m->initialize(1);
+  const Eigen::Matrix2d F0 = dem::deformation_gradient(a.converged_state(0));
+  std::vector<fem::Mat2> F{trial_F()}, Pa(1), Pb(1), Pc(1);
+  std::vector<fem::Mat4> Aa(1), Ab(1), Ac(1);
+  auto all = [&](const std::vector<fem::Mat2>& at) {
+    a.evaluate(at, Pa, Aa, fem::TangentRequest::consistent);
+    b.evaluate(at, Pb, Ab, fem::TangentRequest::consistent);
+    c.evaluate(at, Pc, Ac, fem::TangentRequest::consistent);
+  };
+  all(F);  // the first evaluation: nothing to reuse
+  const Eigen::Matrix2d F_p = F[0], P_p = Pa[0];
+  // A second evaluation 10 % across its increment: too far for both, evaluated.
+  const Eigen::Matrix2d s = F_p - F0;
+  Eigen::Matrix2d across;
+  across << 1.0, -2.0, 0.5, 3.0;
+  across -= (across.cwiseProduct(s).sum() / s.squaredNorm()) * s;
+  across *= 0.1 * s.norm() / across.norm();
+  F[0] = F_p + across;
+  all(F);
+  CHECK(b.last_reused() == 0);
+  CHECK(c.last_reused() == 0);
+  CHECK(Pa == Pc);
+  const Eigen::Matrix2d F_e = F[0], P_e = Pa[0];
+  // Back half way towards F_p: 5 % of |s| across, outside one chord's 2 %, on the second.
+  F[0] = F_e - 0.5 * across;
+  all(F);
+  CHECK(b.last_reused() == 0);
+  CHECK(c.last_reused() == 1);
+  CHECK(Pb == Pa);  // one chord: evaluated, the REV's own response
+  // The second chord's response is the mean of the two evaluations' (0.5 along t = F_e - F_p).
+  CHECK(rel(Pc[0], 0.5 * (P_e + P_p)) < 1e-12);
+  CHECK(rel(Pc[0], Pa[0]) < 2e-2);
+  CHECK(c.timing().dem_steps < a.timing().dem_steps);
+  // After a commit nothing is reused, and the state is the one at F_e (the last evaluation).
+  c.commit();
+  RevMaterial d({small_rev()}, plain);
+  d.initialize(1);
+  std::vector<fem::Mat2> F_d{F_e}, Pd(1);
+  std::vector<fem::Mat4> Ad(1);
+  d.evaluate(F_d, Pd, Ad, fem::TangentRequest::consistent);
+  d.commit();
+  CHECK(c.converged_state(0).sx == d.converged_state(0).sx);
+  F[0] = trial_F(2.0);
+  c.evaluate(F, Pc, Ac, fem::TangentRequest::consistent);
+  d.evaluate(F, Pd, Ad, fem::TangentRequest::consistent);
+  CHECK(c.last_reused() == 0);
+  CHECK(Pc == Pd);
+}
+
 // Hill-Mandel at one Gauss point: the macro work sum 1/2 (P_n + P_n+1) : (F_n+1 - F_n) (per unit
 // reference area) against the work done on the REV cell along its own path. They differ by the
 // stress the REV carries during its drive beyond its relaxed end states (rate effect), which

@@ -1,8 +1,9 @@
 # The tiny scene with three distinct REVs (rev.seeds): point q gets seed 42 + q % 3; the REVs
 # loaded at another time step than their preparation's (law.time_step_scale); the secant
 # tangent (law.secant_tangent), applied where the responses are gathered, whatever the transport;
-# and the reuse of evaluations (law.reuse): a reused point is sent to the evaluators at the F of
-# its last evaluation, so every transport gives the same numbers.
+# and the reuse of evaluations with two chords (law.reuse, previous): a reused point is sent to
+# the evaluators at the F of its last evaluation, and the chords are built from numbers every
+# process holds, so every transport gives the same numbers.
 geometry: {width: 0.05, height: 0.1, nx: 1, ny: 1}
 rev:
   config: {n_grains: 60}
@@ -16,7 +17,7 @@ law:
   time_step_scale: 1.5
   tangent: elastic
   secant_tangent: on
-  reuse: {along: 0.3, across: 0.1}
+  reuse: {along: 0.3, across: 0.1, previous: 1}
   relaxation: {unbalanced_tolerance: 0, kinetic_tolerance: 0, max_steps: 200}
 newton: {strategy: full, residual_tolerance: 2.0e-2, max_iterations: 30}
 threads: 2

@@ -68,6 +68,14 @@ struct RevLawOptions {
   /// reuse_across |s| (Frobenius). Its response is then P_e plus, along s, its own chord
   /// (P_e - P_n per unit of s) and, across s, its tangent: reused_response(). 0: off.
   double reuse_along = 0.0, reuse_across = 0.0;
+  /// The point's evaluation before its last one as a second chord (law.reuse.previous): with
+  /// F_p, P_p that evaluation, t = F_e - F_p and t_s = t less its part along s, a trial whose
+  /// change d has a part along t_s of at most reuse_previous |t_s| takes that part with the slope
+  /// of the chord from F_p (reused_response with two chords); only the rest of d, outside the
+  /// plane of s and t, has to be within reuse_across |s|. Newton's successive corrections at a
+  /// point are mostly in one direction, across s, where the tangent alone is several times too
+  /// stiff. 0: off (one chord).
+  double reuse_previous = 0.0;
 };
 
 /// The time step an REV is driven and relaxed with from `start` (RevLawOptions::loading_time_step
@@ -171,6 +179,28 @@ Eigen::Matrix2d reused_response(const Eigen::Matrix2d& P_e, const Eigen::Matrix4
                                 const Eigen::Matrix2d& s, const Eigen::Matrix2d& y,
                                 const Eigen::Matrix2d& d);
 
+/// A point's two last evaluations from the converged (F_n, P_n): the last at F_e (P_e), the one
+/// before at F_p (P_p). s = F_e - F_n, y = P_e - P_n; t = F_e - F_p, z = P_e - P_p.
+struct ReuseChords {
+  Eigen::Matrix2d s, y, t, z;
+};
+/// d = F - F_e split on the two chords: d = along s + beside t_s + rest, with t_s the part of t
+/// across s and rest across both (beside = 0 where |t_s| < kSecantMinChange: one chord).
+struct ChordSplit {
+  double along = 0.0, beside = 0.0;
+  Eigen::Matrix2d rest = Eigen::Matrix2d::Zero();
+};
+ChordSplit split_on_chords(const ReuseChords& chords, const Eigen::Matrix2d& d);
+/// Two-chord reuse (RevLawOptions::reuse_previous): |along| <= along_limit, |beside| <=
+/// previous_limit, |rest| <= across_limit |s|.
+bool reuse_allowed(const ReuseChords& chords, const Eigen::Matrix2d& d, double along_limit,
+                   double across_limit, double previous_limit);
+/// The response at F_e + d of the affine model through the three known points (F_n, P_n),
+/// (F_p, P_p), (F_e, P_e) in the plane of s and t, and the tangent A across it:
+/// P_e + along y + beside (z - c y) + A : rest, with t = c s + t_s.
+Eigen::Matrix2d reused_response(const Eigen::Matrix2d& P_e, const Eigen::Matrix4d& A,
+                                const ReuseChords& chords, const Eigen::Matrix2d& d);
+
 /// One REV per Gauss point. Initial states: one REV for every point, or a list of seeds (point q
 /// gets list[q % k]), plus optional weakened points (a set of point indices and their REV).
 class RevMaterial final : public fem::MaterialModel {
@@ -252,6 +282,10 @@ class RevMaterial final : public fem::MaterialModel {
   // trial_F_), with a tangent — what RevLawOptions::reuse_along/across may reuse. Cleared whenever
   // the converged state changes (commit, load_state, initialize).
   std::vector<char> reusable_;
+  // The evaluation before the last one from the same converged state (RevLawOptions::
+  // reuse_previous): its F and P, and whether there is one.
+  std::vector<Eigen::Matrix2d> previous_F_, previous_P_;
+  std::vector<char> has_previous_;
   std::vector<double> converged_cemented_, converged_z_, converged_work_;
   std::uint64_t last_relax_steps_ = 0;
   std::size_t evaluations_ = 0, last_reused_ = 0;
