@@ -12,7 +12,7 @@
 #                  increments: through the peak into the softening in about half a minute;
 #      paper-2pct  the paper's own mesh to 2 % in 20 increments: the peak and the start of the
 #                  softening, about 4 minutes per run;
-#      paper       the whole paper case (about 10 minutes per run with paper.yaml's reuse).
+#      paper       the whole paper case (about 13 minutes per run with paper.yaml's reuse).
 # 2. With FROM=DIR (a run directory with a checkpoint, e.g. of the paper case after its peak):
 #    the first two modes of FROM_MODES (default "off on") resumed from it at the same time, one
 #    thread each, for FROM_SECONDS (default 600) of wall time, with paper.yaml and only the mode

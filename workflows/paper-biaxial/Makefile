@@ -1,7 +1,7 @@
 # The paper's FEMxDEM biaxial test (SPEC.md §6, docs/couple.md).
 #   make quick   2 x 4 Q8, 80-grain REVs, 5 % axial strain: about two minutes on 2 cores
-#   make paper   8 x 16 Q8 (512 REVs of 400 grains), 10 % in 100 increments: about 10 minutes
-#                on 2 cores (551 s measured on 15 Dec 2026, docs/benchmarks.md)
+#   make paper   8 x 16 Q8 (512 REVs of 400 grains), 10 % in 100 increments: about 13 minutes
+#                on 2 cores (757 s measured on 15 Dec 2026, docs/benchmarks.md)
 # Data and figures land in out-quick/ and out-paper/ (fig5.png: macro q/sigma2 and eps_v against
 # eps11 with the single-REV dem-run curve; fig7.png: principal stresses of two Gauss points;
 # fig2-in-band.png, fig2-outside.png: the final REVs of those two points, with contact forces;

@@ -32,12 +32,14 @@ law:
   # point's evaluation", docs/benchmarks.md): the whole case in 1040 s against 1890 s (2.11e8
   # DEM steps against 3.83e8), peak 1.895 against 1.904, the curve on the other's. 0.3 / 0.03
   # took 1015 s but moved the peak to 1.861; 0.1 across raised it 5.6 %.
-  # Two chords (previous: 1; 15 Dec 2026, docs/couple.md "Two chords", docs/benchmarks.md): a
+  # Two chords (15 Dec 2026, docs/couple.md "Two chords", docs/benchmarks.md "Two chords"): a
   # point's change since its evaluation before the last follows that chord, so only the rest is
-  # held to `across`, which can then be 0.05: the whole case in 586 s against 1040 s (1.08e8 DEM
-  # steps against 2.11e8), peak 1.919, q/sigma2 at 2 / 3 / 10 % 1.559 / 1.286 / 0.651 against
-  # one chord's 1.559 / 1.302 / 0.645.
-  reuse: {along: 0.2, across: 0.05, previous: 1}
+  # held to `across`, which can then be 0.05. previous 0.5 (extrapolating the last change by up
+  # to half of it): the whole case in 749 s (1.52e8 DEM steps against one chord's 2.11e8), peak
+  # 1.932, the curve before the peak within 0.04 of the run without reuse from 0.2 %. previous 1
+  # took 586 s (1.08e8) but ran 0.1 above that curve at 0.4-0.6 % (in two runs): extrapolating by
+  # a whole chord overshoots a response that bends over.
+  reuse: {along: 0.2, across: 0.05, previous: 0.5}
 # Newton: the tolerance must sit above the REVs' relaxation noise in P(F) (docs/couple.md, the
 # rule tying the two). Before the peak 2e-2 is above it; after the peak the 400-grain REVs in
 # the band leave |R|/ref at 2e-2 .. 4e-2 whatever the step (measured: femdem run with
