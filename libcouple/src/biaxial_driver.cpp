@@ -226,14 +226,14 @@ BiaxialSummary run_biaxial(const BiaxialScene& scene, const std::filesystem::pat
     log << "secant tangent: "
         << (scene.secant_tangent == BiaxialScene::Secant::on ? "on" : "before the peak")
         << (secant_on ? "" : " (off: past the peak at the checkpoint)") << "\n";
-  if (law.reuse_along > 0.0)
+  if (law.reuse_along > 0.0) {
     log << "reuse: a point whose F moved by at most " << law.reuse_along << " (along) and "
-        << law.reuse_across << " (across) of its increment since its last evaluation keeps it"
-        << (law.reuse_previous > 0.0
-                ? " (two chords: up to " + std::to_string(law.reuse_previous) +
-                      " x the change since the evaluation before on the second)"
-                : std::string())
-        << "\n";
+        << law.reuse_across << " (across) of its increment since its last evaluation keeps it";
+    if (law.reuse_previous > 0.0)
+      log << " (two chords: up to " << law.reuse_previous
+          << " x the change since the evaluation before on the second)";
+    log << "\n";
+  }
   if (scene.time_step_scale != 1.0)
     log << "REV loading time step: " << scene.time_step_scale << " x the preparation's ("
         << law.loading_time_step << ")\n";
