@@ -300,4 +300,14 @@ if(FEMDEM_PLOT_PYTHON_OK)
             ${data}/snap_back_column.yaml ${CMAKE_CURRENT_BINARY_DIR}/snap-back)
   set_tests_properties(couple.snap_back PROPERTIES TIMEOUT 600 LABELS physics
     PASS_REGULAR_EXPRESSION "all checks passed")
+  # The stocky column (two Q8 across, no buckling): its snap-back followed the same way, as an
+  # inclined band through the weak row (at most 8 of the 32 elements shorten while the others
+  # unload); q falls to 0.65 of the peak on the way back (the slender one: 0.22, as it then
+  # sways). ~4 min on 2 cores.
+  add_test(NAME couple.snap_back_stocky
+    COMMAND ${FEMDEM_PLOT_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/snap_back.py $<TARGET_FILE:femdem>
+            ${data}/snap_back_stocky.yaml ${CMAKE_CURRENT_BINARY_DIR}/snap-back-stocky --nx 2
+            --q-fraction 0.7 --band-size 8)
+  set_tests_properties(couple.snap_back_stocky PROPERTIES TIMEOUT 900 LABELS physics
+    PASS_REGULAR_EXPRESSION "all checks passed")
 endif()

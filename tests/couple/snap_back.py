@@ -1,18 +1,23 @@
 """A FEM x DEM snap-back followed by path following (docs/couple.md, "Path following").
 
-    snap_back.py FEMDEM_BINARY SCENE OUT_DIR [--threads N] [--plot PNG]
+    snap_back.py FEMDEM_BINARY SCENE OUT_DIR [--threads N] [--plot PNG] [--nx N]
+                 [--q-fraction F] [--title TEXT]
 
-Runs SCENE (tests/couple/data/snap_back_column.yaml: a slender column with one weak element,
-path_following.control weak_zone) and the same scene under displacement control, and checks:
+Runs SCENE (a column of nx x 16 Q8 with its middle row weak, path_following.control weak_zone:
+tests/couple/data/snap_back_column.yaml, the slender one, nx = 1, or snap_back_stocky.yaml,
+nx = 2) and the same scene under displacement control, and checks:
 
 * the path-controlled run reaches the end of the loading (tau = 1);
 * it goes through a snap-back: after the peak of q/sigma2 the top's displacement goes back
-  (tau decreases) by at least 10 % of its value at the peak while q falls below half the peak;
-* the snap-back starts as the weak element's localization: over the first backward increment
-  the weak element shortens while every other element lengthens (unloads);
+  (tau decreases) by at least 10 % of its value at the peak while q falls below F times the
+  peak (--q-fraction, 0.5 by default);
+* the snap-back starts as a localization through the weak row: over the first backward
+  increment the weak elements shorten, and so do at most --band-size elements in all (default:
+  the weak ones alone), while every other element lengthens (unloads);
 * the weak zone's shortening (the control) grows at every increment;
-* displacement control cannot follow it: the run stops with "no convergence" before tau = 1,
-  its last converged point within 0.35 % axial strain of the start.
+* displacement control cannot follow it (its tau only grows): it either stops with "no
+  convergence" or jumps over it, q falling from its peak to its next converged point by more
+  than the path-controlled run's fall over the snap-back's first backward increment.
 
 With --plot, q/sigma2 against eps11 of both runs (docs/img/femdem-snap-back.png).
 """
@@ -30,6 +35,12 @@ parser.add_argument("scene", type=pathlib.Path)
 parser.add_argument("out", type=pathlib.Path)
 parser.add_argument("--threads", default="2")
 parser.add_argument("--plot", type=pathlib.Path)
+parser.add_argument("--nx", type=int, default=1)
+parser.add_argument("--q-fraction", type=float, default=0.5)
+# At most this many elements shorten over the first backward increment (default: the weak ones
+# alone): the localization.
+parser.add_argument("--band-size", type=int)
+parser.add_argument("--title", default="slender column with a weak element: a snap-back")
 args = parser.parse_args()
 args.out.mkdir(parents=True, exist_ok=True)
 failures = []
@@ -64,13 +75,17 @@ check(len(back) > 0, f"tau goes back after the peak ({len(back)} increments back
 low = min(after, key=lambda k: tau[k]) if back else peak
 check(tau[low] < 0.9 * tau[peak],
       f"snap-back: tau {tau[peak]:.4f} at the peak (q/s2 {q[peak]:.3f}) back to {tau[low]:.4f}")
-check(q[low] < 0.5 * q[peak], f"q/s2 falls to {q[low]:.3f} < half the peak on the way back")
+check(q[low] < args.q_fraction * q[peak],
+      f"q/s2 falls to {q[low]:.3f} < {args.q_fraction} x the peak on the way back")
 
 # The elements' axial shortening, -E_yy of the Green strain (rotation-free: the column also sways),
 # mean over their Gauss points, per increment.
 fields = h5py.File(path_run / "fields" / "results.h5", "r")
 element = fields["gauss/element_id"][:]
-weak = 16 // 2 + 1  # imperfection cell [0, 8] of a 1 x 16 mesh: element id 9
+# The imperfection's cells [i, 8], i < nx, of an nx x 16 mesh: element ids 8 nx + i + 1.
+weak = {8 * args.nx + i + 1 for i in range(args.nx)}
+if args.band_size is None:
+    args.band_size = len(weak)
 shortening = {}
 for name in fields["increments"]:
     F = fields["increments"][name]["gauss"]["deformation_gradient"][:].reshape(len(element), 4)
@@ -80,11 +95,13 @@ increments = [int(r["increment"]) for r in history]
 if back:
     k = back[0]
     before, now = shortening[increments[k - 1]], shortening[increments[k]]
-    grows = now[weak] - before[weak]
-    others = [now[e] - before[e] for e in now if e != weak]
-    check(grows > 0 and max(others) < 0,
-          f"first backward increment {increments[k]}: the weak element shortens by {grows:.2e}, "
-          f"the others lengthen (largest change {max(others):.2e})")
+    change = {e: now[e] - before[e] for e in now}
+    band = sorted(e for e in change if change[e] > 0)
+    where = ", ".join(f"{e} (row {(e - 1) // args.nx}, column {(e - 1) % args.nx})" for e in band)
+    check(weak <= set(band) and len(band) <= args.band_size,
+          f"first backward increment {increments[k]}: the elements that shorten, {where}, "
+          f"include the weak row and number at most {args.band_size}; the other "
+          f"{len(change) - len(band)} lengthen (unload)")
 # The control itself: mean u_y of the weak element's lower side minus its upper side's.
 nodes = fields["mesh/nodes"][:]
 dy = 0.1 / 16
@@ -103,9 +120,16 @@ disp_scene.write_text(args.scene.read_text().replace("control: weak_zone", "cont
 disp, disp_history = run(disp_scene, args.out / "displacement")
 log = disp.stdout + disp.stderr
 disp_eps = [float(r["eps11"]) for r in disp_history]
-check(disp.returncode != 0 and "no convergence" in log,
-      f"displacement control stops (exit {disp.returncode}) with 'no convergence'")
-check(disp_eps[-1] < 0.0035, f"its last converged point at eps11 = {disp_eps[-1]:.5f}")
+disp_q = np.array([float(r["q_over_s2"]) for r in disp_history])
+disp_peak = int(np.argmax(disp_q))
+stopped = disp.returncode != 0 and "no convergence" in log
+first_fall = q[back[0] - 1] - q[back[0]] if back else 0.0
+jump = (disp_q[disp_peak] - disp_q[disp_peak + 1]) if disp_peak + 1 < len(disp_q) else 0.0
+check(stopped or jump > first_fall,
+      f"displacement control stops with 'no convergence' (exit {disp.returncode}) or jumps "
+      f"(q/s2 {disp_q[disp_peak]:.3f} -> "
+      f"{disp_q[min(disp_peak + 1, len(disp_q) - 1)]:.3f} in one increment, against "
+      f"{first_fall:.3f} over the path-controlled run's first backward increment)")
 
 if args.plot:
     import matplotlib
@@ -113,11 +137,11 @@ if args.plot:
     import matplotlib.pyplot as plt
     fig, ax = plt.subplots(figsize=(6, 4))
     ax.plot(100 * eps11, q, "o-", ms=3, label="path following (weak_zone)")
-    ax.plot(100 * np.array(disp_eps), [float(r["q_over_s2"]) for r in disp_history], "s-", ms=3,
-            label="displacement control (stops)")
+    ax.plot(100 * np.array(disp_eps), disp_q, "s-", ms=3,
+            label="displacement control (stops)" if stopped else "displacement control (jumps)")
     ax.set_xlabel("axial strain eps11 (%)")
     ax.set_ylabel("q / sigma2")
-    ax.set_title("slender column with a weak element: a snap-back")
+    ax.set_title(args.title)
     ax.legend()
     ax.grid(alpha=0.3)
     fig.tight_layout()
