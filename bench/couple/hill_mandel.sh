@@ -7,7 +7,7 @@
 #
 # VARIANTS (default "1.0e-3:8 5.0e-4:8 2.5e-4:8 1.0e-3:16 2.5e-4:16") lists I:INCREMENTS, the
 # nominal increments to 2 %. One run each, 2 threads: OUT/hill_mandel.csv (one
-# hill_mandel_summary.py row per run) and each run's history.csv under OUT/. About 6 minutes on
+# hill_mandel_summary.py row per run) and each run's history.csv under OUT/. About 4 minutes on
 # the 2-vCPU VM. Everything but wall_s is deterministic.
 set -eu
 here=$(cd "$(dirname "$0")" && pwd)

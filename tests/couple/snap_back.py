@@ -15,9 +15,8 @@ nx = 2) and the same scene under displacement control, and checks:
   increment the weak elements shorten, and so do at most --band-size elements in all (default:
   the weak ones alone), while every other element lengthens (unloads);
 * the weak zone's shortening (the control) grows at every increment;
-* displacement control cannot follow it (its tau only grows): it either stops with "no
-  convergence" or jumps over it, q falling from its peak to its next converged point by more
-  than the path-controlled run's fall over the snap-back's first backward increment.
+* displacement control cannot follow it (its tau only grows): the run stops with "no
+  convergence" at its peak, no converged point below 0.9 of its peak q.
 
 With --plot, q/sigma2 against eps11 of both runs (docs/img/femdem-snap-back.png).
 """
@@ -122,14 +121,11 @@ log = disp.stdout + disp.stderr
 disp_eps = [float(r["eps11"]) for r in disp_history]
 disp_q = np.array([float(r["q_over_s2"]) for r in disp_history])
 disp_peak = int(np.argmax(disp_q))
-stopped = disp.returncode != 0 and "no convergence" in log
-first_fall = q[back[0] - 1] - q[back[0]] if back else 0.0
-jump = (disp_q[disp_peak] - disp_q[disp_peak + 1]) if disp_peak + 1 < len(disp_q) else 0.0
-check(stopped or jump > first_fall,
-      f"displacement control stops with 'no convergence' (exit {disp.returncode}) or jumps "
-      f"(q/s2 {disp_q[disp_peak]:.3f} -> "
-      f"{disp_q[min(disp_peak + 1, len(disp_q) - 1)]:.3f} in one increment, against "
-      f"{first_fall:.3f} over the path-controlled run's first backward increment)")
+check(disp.returncode != 0 and "no convergence" in log,
+      f"displacement control stops (exit {disp.returncode}) with 'no convergence'")
+check(disp_q[-1] >= 0.9 * disp_q[disp_peak],
+      f"at its peak: the last converged point at eps11 = {disp_eps[-1]:.5f}, q/s2 "
+      f"{disp_q[-1]:.3f} against the peak's {disp_q[disp_peak]:.3f}")
 
 if args.plot:
     import matplotlib
@@ -138,7 +134,7 @@ if args.plot:
     fig, ax = plt.subplots(figsize=(6, 4))
     ax.plot(100 * eps11, q, "o-", ms=3, label="path following (weak_zone)")
     ax.plot(100 * np.array(disp_eps), disp_q, "s-", ms=3,
-            label="displacement control (stops)" if stopped else "displacement control (jumps)")
+            label="displacement control (stops)")
     ax.set_xlabel("axial strain eps11 (%)")
     ax.set_ylabel("q / sigma2")
     ax.set_title(args.title)
