@@ -1,6 +1,7 @@
 // The scene file of `femdem run` (docs/couple.md).
 #include <yaml-cpp/yaml.h>
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <set>
@@ -8,10 +9,14 @@
 #include <stdexcept>
 
 #include "femdem/couple/biaxial.hpp"
+#include "femdem/fem/yaml_check.hpp"
 
 namespace femdem::couple {
 
 namespace {
+
+// The cemented contacts' strength f_c / (a sigma2), as dem::validate bounds it.
+constexpr double kMaxPStar = 1e6;
 
 // A value as one line, for messages.
 std::string flow(const YAML::Node& node) {
@@ -93,6 +98,7 @@ BiaxialScene load_biaxial_scene(const std::filesystem::path& file) {
   } catch (const std::exception& e) {
     throw std::runtime_error(file.string() + ": cannot read YAML: " + e.what());
   }
+  fem::check_yaml_file(file.string());
   if (!root || root.IsNull()) throw std::runtime_error(file.string() + ": the scene file is empty");
   try {
     return parse_biaxial_scene(root, file);
@@ -175,6 +181,14 @@ BiaxialScene parse_biaxial_scene(const YAML::Node& root, const std::filesystem::
     c.fail("rev", "give rev.file or rev.config");
   }
   s.sigma2 = c.positive(root, "", "sigma2", s.sigma2);
+  // The scene's stress unit, and with the specimen's size its force unit: both within
+  // [1e-100, 1e100] so that the stresses, the nodal forces and the squares in the residual norms
+  // stay within double precision.
+  if (s.sigma2 < 1e-100 || s.sigma2 > 1e100)
+    c.fail("sigma2", "expected a confining stress in [1e-100, 1e100]");
+  const double force_unit = s.sigma2 * std::max(s.width, s.height);
+  if (force_unit < 1e-100 || force_unit > 1e100)
+    c.fail("sigma2", "expected sigma2 x max(geometry.width, geometry.height) in [1e-100, 1e100]");
   if (const YAML::Node l = root["loading"]) {
     c.keys(l, "loading", {"axial_strain", "increments"});
     s.axial_strain = c.positive(l, "loading.", "axial_strain", s.axial_strain);
@@ -244,7 +258,10 @@ BiaxialScene parse_biaxial_scene(const YAML::Node& root, const std::filesystem::
   }
   // DEM responses are not smooth below the relaxation tolerance: looser Newton defaults.
   s.newton.residual_tolerance = 1e-3;
-  s.newton.absolute_tolerance = 1e-9;
+  // Dimensionless: in units of sigma2 x max(width, height) x 1 (stress_scale below), 1e-9 N for
+  // the paper's scene (100 kPa, 0.1 m), as the former absolute 1e-9.
+  s.newton.absolute_tolerance = 1e-13;
+  s.newton.stress_scale = s.sigma2;
   s.newton.max_iterations = 20;
   s.newton.line_search = false;
   if (const YAML::Node n = root["newton"]) {
@@ -298,7 +315,8 @@ BiaxialScene parse_biaxial_scene(const YAML::Node& root, const std::filesystem::
   if (const YAML::Node im = root["imperfection"]) {
     c.keys(im, "imperfection", {"cells", "elements", "p_star"});
     s.weak_p_star = c.number(im, "imperfection.", "p_star", s.weak_p_star);
-    if (!(s.weak_p_star >= 0.0)) c.fail("imperfection.p_star", "expected >= 0");
+    if (!(s.weak_p_star >= 0.0 && s.weak_p_star <= kMaxPStar))
+      c.fail("imperfection.p_star", "expected a number in [0, 1e6] (f_c / (a sigma2))");
     if (const YAML::Node cells = im["cells"]) {
       if (!cells.IsSequence()) c.fail("imperfection.cells", "expected a list of [i, j]");
       for (const auto& cell : cells) {

@@ -11,6 +11,7 @@
 #include <sstream>
 
 #include "femdem/dem/error.hpp"
+#include "femdem/dem/yaml_check.hpp"
 
 namespace femdem::dem {
 
@@ -64,6 +65,7 @@ RevConfig parse_rev_config(const std::string& yaml_text, const std::string& orig
   } catch (const YAML::Exception& e) {
     throw DemError(origin + ": not valid YAML: " + e.what());
   }
+  check_yaml_text(yaml_text, origin);
   RevConfig config;
   if (!root || root.IsNull()) return config;
   auto number = [&](double& target) {
@@ -121,7 +123,9 @@ void validate(const RevConfig& c, const std::string& origin) {
   // dt = dt_fraction sqrt(m_min / max(kn, 3 kt)): an infinite stiffness gives dt = 0.
   require(std::isfinite(c.kappa * std::max(1.0, 3.0 * c.kt_over_kn)), "kappa",
           "kappa and kappa * 3 kt_over_kn finite (the time step follows the stiffness)");
-  require(c.p_star >= 0.0, "p_star", "p_star >= 0");
+  // 1e6: a million times the confinement, far past any cemented soil (the paper's 0..10), and
+  // small enough that the cohesive forces and energies stay within double precision.
+  require(c.p_star >= 0.0 && c.p_star <= 1e6, "p_star", "p_star in [0, 1e6]");
   require(c.mu >= 0.0, "mu", "mu >= 0");
   require(c.kt_over_kn >= 0.0, "kt_over_kn", "kt_over_kn >= 0");
   require(c.d_min_over_d_max > 0.0 && c.d_min_over_d_max <= 1.0, "d_min_over_d_max",

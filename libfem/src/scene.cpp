@@ -9,6 +9,7 @@
 #include <set>
 
 #include "femdem/fem/laws.hpp"
+#include "femdem/fem/yaml_check.hpp"
 
 namespace femdem::fem {
 
@@ -128,13 +129,22 @@ const auto positive = [](double v) { return v > 0; };
 // (1e100 leaves room for any unit).
 const auto length = [](double v) { return v > 0 && v <= 1e100; };
 const auto non_negative = [](double v) { return v >= 0; };
+// A stress unit: 1e-100 .. 1e100 keeps the stiffness, the forces and the squares in the
+// residual norms within double precision.
+const auto stress_unit = [](double v) { return v >= 1e-100 && v <= 1e100; };
+
+// Read again after parse_law validated it.
+double young_of(const YAML::Node& law) {
+  return law["young"].as<double>();
+}
 
 std::shared_ptr<const PointwiseLaw> parse_law(MapReader& r, Kinematics kin, std::string& law) {
   declare(r, {"law", "young", "poisson", "cohesion", "friction", "dilatancy", "softening_modulus",
               "residual_cohesion"});
   law = r.text("law", std::nullopt, {"linear_elastic", "neo_hookean", "drucker_prager"});
   LinearElasticParameters el;
-  el.young = r.number("young", std::nullopt, "a number > 0 (Young's modulus)", positive);
+  el.young =
+      r.number("young", std::nullopt, "a number in [1e-100, 1e100] (Young's modulus)", stress_unit);
   el.poisson = r.number("poisson", std::nullopt, "a number in (-1, 0.5)",
                         [](double v) { return v > -1 && v < 0.5; });
   const auto measure =
@@ -363,6 +373,7 @@ Scene load_scene(const std::filesystem::path& path) {
   } catch (const std::exception& e) {
     throw Error(file + ": cannot read the scene file: " + e.what());
   }
+  check_yaml_file(file);
   if (!root || root.IsNull()) throw Error(file + ": the scene file is empty");
   try {
     return parse_scene(root, path);
@@ -427,6 +438,8 @@ Scene parse_scene(const YAML::Node& root, const std::filesystem::path& path) {
       sm.pointwise = parse_law(lr, scene.kinematics, sm.law);
       lr.finish();
       scene.materials.push_back(sm);
+      // The stress unit of the absolute tolerance: the stiffest material's modulus.
+      scene.newton.stress_scale = std::max(scene.newton.stress_scale, young_of(kv.second));
     }
   }
   if (r.has("solver")) {
@@ -439,8 +452,9 @@ Scene parse_scene(const YAML::Node& root, const std::filesystem::path& path) {
         newton_strategy_from_string(s.text("strategy", "full", {"full", "modified", "initial"}));
     n.residual_tolerance =
         s.number("residual_tolerance", n.residual_tolerance, "a number > 0", positive);
-    n.absolute_tolerance =
-        s.number("absolute_tolerance", n.absolute_tolerance, "a number >= 0", non_negative);
+    n.absolute_tolerance = s.number(
+        "absolute_tolerance", n.absolute_tolerance,
+        "a number >= 0 (in units of the largest Young's modulus x the mesh's size)", non_negative);
     n.energy_tolerance =
         s.number("energy_tolerance", n.energy_tolerance, "a number >= 0", non_negative);
     n.max_iterations = s.integer("max_iterations", n.max_iterations, "an integer >= 1",

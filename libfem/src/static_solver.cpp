@@ -112,12 +112,26 @@ struct TractionEdge {
   Vec2 start, end;
 };
 
+// NewtonOptions::absolute_tolerance in force units: times stress_scale x the mesh's largest
+// side (unit thickness) when a stress scale is given.
+double absolute_force_bound(const Mesh& mesh, const NewtonOptions& options) {
+  if (!(options.stress_scale > 0)) return options.absolute_tolerance;
+  Vec2 low = Vec2::Constant(std::numeric_limits<double>::infinity()), high = -low;
+  for (const Vec2& x : mesh.nodes) {
+    low = low.cwiseMin(x);
+    high = high.cwiseMax(x);
+  }
+  const double length = mesh.nodes.empty() ? 1.0 : (high - low).maxCoeff();
+  return options.absolute_tolerance * options.stress_scale * length;
+}
+
 }  // namespace
 
 struct StaticSolver::Impl {
   Mesh mesh;
   Kinematics kinematics;
   NewtonOptions options;
+  double absolute_force = 0.0;  // options.absolute_tolerance as a force (absolute_force_bound)
   std::vector<detail::ElementGeometry> geometry;
   std::vector<std::size_t> offsets;  // first point of each element
   std::vector<int> element_of_point;
@@ -760,7 +774,7 @@ struct StaticSolver::Impl {
         ir.assembly_seconds = assembly_time;
         const bool residual_ok =
             ir.residual_norm <= options.residual_tolerance * ir.reference_force ||
-            ir.residual_norm <= options.absolute_tolerance;
+            ir.residual_norm <= absolute_force;
         const bool energy_ok =
             options.energy_tolerance <= 0 || it == 0 ||
             report.history.back().energy_norm <= options.energy_tolerance * std::max(energy0, 0.0);
@@ -1073,6 +1087,7 @@ StaticSolver::StaticSolver(const Mesh& mesh, Kinematics kinematics,
   m.mesh = mesh;
   m.kinematics = kinematics;
   m.options = options;
+  m.absolute_force = absolute_force_bound(mesh, options);
   m.formulation = std::move(formulation);
   m.number_dofs();
   m.u.setZero(m.n_dof);

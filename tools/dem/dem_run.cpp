@@ -16,6 +16,7 @@
 #include "femdem/dem/measures.hpp"
 #include "femdem/dem/rev.hpp"
 #include "femdem/dem/rev_io.hpp"
+#include "femdem/dem/yaml_check.hpp"
 
 namespace {
 
@@ -82,6 +83,7 @@ std::vector<Eigen::Matrix2d> load_f_path(const std::string& path) {
   } catch (const YAML::Exception& e) {
     throw DemError(path + ": cannot read YAML F path: " + e.what());
   }
+  femdem::dem::check_yaml_file(path);  // duplicate keys, more than one document
   if (!root.IsMap() || !root["F"] || !root["F"].IsSequence())
     throw DemError(path +
                    ": key 'F': expected a list of deformation gradients "

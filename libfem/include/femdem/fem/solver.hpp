@@ -36,9 +36,16 @@ struct IterationReport;
 struct NewtonOptions {
   NewtonStrategy strategy = NewtonStrategy::full;
   SparseOrdering ordering = SparseOrdering::metis;
-  double residual_tolerance = 1e-8;   ///< ||R_free|| <= tol * max(||f_int||, ||f_ext||)
-  double absolute_tolerance = 1e-12;  ///< or ||R_free|| <= this
-  double energy_tolerance = 0.0;      ///< if > 0: also |du.R| <= tol * |du0.R0|
+  double residual_tolerance = 1e-8;  ///< ||R_free|| <= tol * max(||f_int||, ||f_ext||)
+  /// or ||R_free|| <= this x stress_scale x L (with stress_scale > 0), or <= this as a force
+  /// (stress_scale = 0, the default: the caller's units).
+  double absolute_tolerance = 1e-12;
+  /// The stress unit of the problem (> 0, e.g. the confining stress or Young's modulus), which
+  /// makes absolute_tolerance dimensionless: the bound is then absolute_tolerance x stress_scale
+  /// x L x 1, with L the largest side of the mesh's bounding box and a unit thickness, so that
+  /// scaling the stresses of a problem scales nothing but its units. 0: a force.
+  double stress_scale = 0.0;
+  double energy_tolerance = 0.0;  ///< if > 0: also |du.R| <= tol * |du0.R0|
   int max_iterations = 25;
   bool line_search = true;
   int line_search_max = 6;          ///< halvings of the step
