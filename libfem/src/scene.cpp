@@ -143,8 +143,8 @@ std::shared_ptr<const PointwiseLaw> parse_law(MapReader& r, Kinematics kin, std:
               "residual_cohesion"});
   law = r.text("law", std::nullopt, {"linear_elastic", "neo_hookean", "drucker_prager"});
   LinearElasticParameters el;
-  el.young =
-      r.number("young", std::nullopt, "a number in [1e-100, 1e100] (Young's modulus)", stress_unit);
+  el.young = r.number("young", std::nullopt,
+                      "a number > 0, within [1e-100, 1e100] (Young's modulus)", stress_unit);
   el.poisson = r.number("poisson", std::nullopt, "a number in (-1, 0.5)",
                         [](double v) { return v > -1 && v < 0.5; });
   const auto measure =

@@ -70,7 +70,7 @@ CASES = {
         r"scene\.yaml: 2 YAML documents, expected one"),
     "fem_scene_young": (
         "fem-run", {"scene.yaml": FEM_SCENE.replace("young: 100", "young: 1e308")},
-        r"scene\.yaml: key 'materials\.domain\.young': expected a number in \[1e-100, 1e100\]"),
+        r"scene\.yaml: key 'materials\.domain\.young': expected a number > 0, within \[1e-100, 1e100\]"),
     "femdem_duplicate": (
         "femdem", {"scene.yaml": lambda s: replace(
             femdem_scene(s), r"^  tangent: elastic$", "  tangent: elastic\n  tangent: condensed")},
