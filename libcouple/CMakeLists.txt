@@ -3,6 +3,8 @@
 file(GLOB femdem_couple_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
 add_library(femdem_couple ${femdem_couple_sources})
 add_library(femdem::couple ALIAS femdem_couple)
+# The public headers use C++20 (std::span): exported, so a consumer needs no flag.
+target_compile_features(femdem_couple PUBLIC cxx_std_20)
 target_include_directories(femdem_couple PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>)
 target_link_libraries(femdem_couple PUBLIC femdem::dem femdem::fem Threads::Threads
@@ -16,6 +18,7 @@ if(MPI_CXX_FOUND)
   add_library(femdem_couple_mpi mpi/mpi_exchange.cpp)
   add_library(femdem::couple_mpi ALIAS femdem_couple_mpi)
   target_link_libraries(femdem_couple_mpi PUBLIC femdem_couple MPI::MPI_CXX)
+  target_compile_features(femdem_couple_mpi PUBLIC cxx_std_20)
   target_compile_definitions(femdem_couple_mpi PUBLIC FEMDEM_WITH_MPI=1)
 else()
   message(STATUS "MPI not found: femdem run will not support mpirun")

@@ -3,6 +3,8 @@
 file(GLOB femdem_dem_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
 add_library(femdem_dem ${femdem_dem_sources})
 add_library(femdem::dem ALIAS femdem_dem)
+# The public headers use C++20 (std::span): exported, so a consumer needs no flag.
+target_compile_features(femdem_dem PUBLIC cxx_std_20)
 target_include_directories(femdem_dem PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>)
 target_link_libraries(femdem_dem PUBLIC Eigen3::Eigen PRIVATE femdem_hdf5 yaml-cpp)

@@ -8,6 +8,8 @@ find_path(METIS_INCLUDE_DIR metis.h REQUIRED)
 file(GLOB femdem_fem_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
 add_library(femdem_fem ${femdem_fem_sources})
 add_library(femdem::fem ALIAS femdem_fem)
+# The public headers use C++20 (std::span): exported, so a consumer needs no flag.
+target_compile_features(femdem_fem PUBLIC cxx_std_20)
 target_include_directories(femdem_fem PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>
                                       PRIVATE ${GMSH_INCLUDE_DIR} ${METIS_INCLUDE_DIR})
 target_link_libraries(femdem_fem PUBLIC Eigen3::Eigen PRIVATE ${GMSH_LIBRARY} ${METIS_LIBRARY} yaml-cpp femdem_hdf5)
