@@ -20,27 +20,174 @@ runtime failure, 2 on a usage error.
 import argparse
 import os
 import sys
+import tempfile
 
 import numpy as np
+
+# --- Checked input and output files (the same block in every plotting tool of tools/plot). ---
+PICTURE_TYPES = (".png", ".pdf", ".svg")
+
+
+class FileError(Exception):
+    """An error about one file; the message reads `FILE: what is wrong (expected ...)`."""
+
+
+def check_input(path, expected):
+    """path is a readable, non-empty regular file."""
+    if os.path.isdir(path):
+        raise FileError(f"{path}: is a directory (expected {expected})")
+    if not os.path.exists(path):
+        raise FileError(f"{path}: no such file (expected {expected})")
+    try:
+        with open(path, "rb") as f:
+            empty = not f.read(1)
+    except OSError as e:
+        raise FileError(f"{path}: cannot read: {e.strerror or e}") from None
+    if empty:
+        raise FileError(f"{path}: empty file (expected {expected})")
+
+
+def check_output(path, picture=True):
+    """Checked before any work: a failure here costs nothing and leaves path as it was."""
+    folder = os.path.dirname(path) or "."
+    ext = os.path.splitext(path)[1].lower()
+    if picture and ext not in PICTURE_TYPES:
+        raise FileError(f"{path}: unknown picture type '{ext}' (expected a name ending in "
+                        f"{', '.join(PICTURE_TYPES)})")
+    if os.path.isdir(path):
+        raise FileError(f"{path}: is a directory (expected the name of a file to write)")
+    if not os.path.isdir(folder):
+        raise FileError(f"{path}: cannot write: no folder {folder} (expected an existing folder)")
+    if not os.access(folder, os.W_OK):
+        raise FileError(f"{path}: cannot write: folder {folder} is not writable")
+
+
+def write_atomic(path, write):
+    """write(tmp) into a temporary beside path, renamed onto path only once complete: a failed
+    write removes the temporary and leaves an existing path untouched."""
+    folder, name = os.path.split(path)
+    stem, ext = os.path.splitext(name)
+    try:
+        fd, tmp = tempfile.mkstemp(prefix=f".{stem}.", suffix=f".tmp{ext}", dir=folder or ".")
+    except OSError as e:
+        raise FileError(f"{path}: cannot write: {e.strerror or e}") from None
+    os.close(fd)
+    try:
+        write(tmp)
+        mask = os.umask(0)
+        os.umask(mask)
+        os.chmod(tmp, 0o666 & ~mask)  # mkstemp's 0600 would make the picture private
+        os.replace(tmp, path)
+    except OSError as e:
+        raise FileError(f"{path}: cannot write: {e.strerror or e}") from None
+    finally:
+        if os.path.exists(tmp):
+            os.remove(tmp)
+
+
+def run_main(prog, body):
+    """body() -> exit status; every error becomes one line `prog: ...` and exit 1."""
+    try:
+        return body()
+    except FileError as e:
+        message = str(e)
+    except ImportError as e:
+        message = f"needs the Python module {e.name} ({sys.executable}: set FEMDEM_PLOT_PYTHON)"
+    except MemoryError:
+        message = "out of memory"
+    except Exception as e:  # a last resort: a message, never a traceback
+        message = f"unexpected error: {type(e).__name__}: {e}"
+    print(f"{prog}: {message}", file=sys.stderr)
+    return 1
+# --- End of the checked-files block. ---
 
 TOUCHING, CEMENTED, SLIDING = 1, 2, 4
 COLOURS = {"red": "#e0201b", "green": "#1e9a2e", "blue": "#1f4fd8"}
 
 
+REV_EXPECTED = "a femdem REV state: an HDF5 file with a /rev group, from dem-pack or dem-run --out"
+REV_FORMAT, REV_VERSION = "femdem-rev", 1
+REV_DATASETS = ("radius", "sx", "sy", "h", "h_reference", "remap", "pair_first", "pair_second",
+                "pair_flags", "scalars")
+
+
 def read_rev(path):
+    """The datasets of /rev that the drawing needs, checked (format, shapes, finiteness, grain
+    indices): a bad file gives a FileError naming the file and the dataset."""
+    check_input(path, REV_EXPECTED)
     import h5py
 
-    with h5py.File(path, "r") as f:
-        if "rev" not in f:
-            raise RuntimeError(f"{path}: no /rev group (not a femdem REV state)")
-        g = f["rev"]
-        rev = {k: g[k][()] for k in ("radius", "sx", "sy", "h", "h_reference", "remap",
-                                     "pair_first", "pair_second", "pair_flags",
-                                     "tangential_force", "scalars")}
-    rev["h"] = np.asarray(rev["h"], float).reshape(2, 2)
-    rev["h_reference"] = np.asarray(rev["h_reference"], float).reshape(2, 2)
-    rev["remap"] = np.asarray(rev["remap"], float).reshape(2, 2)
+    try:
+        f = h5py.File(path, "r")
+    except OSError:
+        raise FileError(f"{path}: not an HDF5 file (truncated or another format; expected "
+                        f"{REV_EXPECTED})") from None
+    try:
+        with f:
+            rev = read_rev_group(h5py, f)
+    except FileError as e:
+        raise FileError(f"{path}: {e}") from None
+    except (OSError, KeyError, ValueError, TypeError, IndexError) as e:  # h5py's, numpy's
+        raise FileError(f"{path}: cannot read: {e} (expected {REV_EXPECTED})") from None
+    try:
+        check_rev(rev)
+    except FileError as e:
+        raise FileError(f"{path}: {e}") from None
     return rev
+
+
+def read_rev_group(h5py, f):
+    if "rev" not in f or not isinstance(f["rev"], h5py.Group):
+        raise FileError(f"no /rev group (expected {REV_EXPECTED})")
+    g = f["rev"]
+    fmt = g.attrs.get("format")
+    fmt = fmt.decode() if isinstance(fmt, bytes) else fmt
+    if fmt != REV_FORMAT:
+        raise FileError(f"/rev: attribute 'format' is {fmt!r} (expected '{REV_FORMAT}', "
+                        f"{REV_EXPECTED})")
+    version = g.attrs.get("format_version")
+    if version is None or np.ndim(version) != 0 or int(version) != REV_VERSION:
+        raise FileError(f"/rev: format version {version} (expected {REV_VERSION})")
+    rev = {}
+    for k in REV_DATASETS:
+        if k not in g or not isinstance(g[k], h5py.Dataset):
+            raise FileError(f"no dataset /rev/{k} (expected {REV_EXPECTED})")
+        rev[k] = np.asarray(g[k][()])
+    return rev
+
+
+def check_rev(rev):
+    def numbers(k, size=None, kind="f"):
+        v = rev[k]
+        if v.ndim != 1 or v.dtype.kind not in kind or (size is not None and v.size != size):
+            want = f"{size} " if size is not None else ""
+            raise FileError(f"/rev/{k}: shape {v.shape} {v.dtype} (expected {want}numbers)")
+        if v.dtype.kind == "f" and not np.isfinite(v).all():
+            raise FileError(f"/rev/{k}: non-finite values (expected finite numbers)")
+        return v
+
+    n = numbers("radius").size
+    if n == 0 or not (rev["radius"] > 0).all():
+        raise FileError("/rev/radius: expected at least one grain, every radius > 0")
+    numbers("sx", n)
+    numbers("sy", n)
+    for k in ("h", "h_reference"):
+        numbers(k, 4)
+        rev[k] = rev[k].astype(float).reshape(2, 2)
+        if not abs(np.linalg.det(rev[k])) > 0:
+            raise FileError(f"/rev/{k}: a singular cell matrix (expected det h != 0)")
+    numbers("remap", 4, "iuf")
+    rev["remap"] = rev["remap"].astype(float).reshape(2, 2)
+    if not abs(np.linalg.det(rev["remap"])) > 0:
+        raise FileError("/rev/remap: a singular matrix (expected an integer unimodular one)")
+    m = numbers("pair_first", kind="iu").size
+    numbers("pair_second", m, "iu")
+    numbers("pair_flags", m, "iu")
+    for k in ("pair_first", "pair_second"):
+        if m and rev[k].max() >= n:
+            raise FileError(f"/rev/{k}: grain index {rev[k].max()} (expected < {n} grains)")
+    if numbers("scalars").size < 4:
+        raise FileError("/rev/scalars: expected at least 4 values (kn, kt, mu, f_c, ...)")
 
 
 def minimum_image(ds):
@@ -149,6 +296,17 @@ def deformation(rev):
     return 1.0 - F[0, 0], 1.0 - np.linalg.det(F)
 
 
+def write_segments(path, h, idx, pa, pb, contacts, classes, fn, to_plot):
+    with open(path, "w") as f:
+        f.write("contact,grain_first,grain_second,colour,f_n,x2_start,x1_start,x2_end,x1_end\n")
+        xa, xb = (to_plot(h @ pa), to_plot(h @ pb)) if idx.size else (np.zeros((2, 0)),) * 2
+        for k in range(idx.size):
+            c = idx[k]
+            f.write(f"{c},{contacts['i'][c]},{contacts['j'][c]},"
+                    f"{[n for n, m in classes.items() if m[c]][0]},{fn[c]:.9g},"
+                    f"{xa[0, k]:.9g},{xa[1, k]:.9g},{xb[0, k]:.9g},{xb[1, k]:.9g}\n")
+
+
 def draw(rev, out, title=None, max_width_fraction=0.30, min_width=0.25, dpi=160,
          draw_images=True, size=7.5, segments_out=None, source_name="", legend=True):
     import matplotlib
@@ -226,14 +384,8 @@ def draw(rev, out, title=None, max_width_fraction=0.30, min_width=0.25, dpi=160,
         lines_drawn = int(np.unique(idx).size)
 
     if segments_out:
-        with open(segments_out, "w") as f:
-            f.write("contact,grain_first,grain_second,colour,f_n,x2_start,x1_start,x2_end,x1_end\n")
-            xa, xb = (to_plot(h @ pa), to_plot(h @ pb)) if idx.size else (np.zeros((2, 0)),) * 2
-            for k in range(idx.size):
-                c = idx[k]
-                f.write(f"{c},{contacts['i'][c]},{contacts['j'][c]},"
-                        f"{[n for n, m in classes.items() if m[c]][0]},{fn[c]:.9g},"
-                        f"{xa[0, k]:.9g},{xa[1, k]:.9g},{xb[0, k]:.9g},{xb[1, k]:.9g}\n")
+        write_atomic(segments_out, lambda tmp: write_segments(tmp, h, idx, pa, pb, contacts,
+                                                              classes, fn, to_plot))
 
     ax.set_xlabel(r"$x_2 / a$  (horizontal)")
     ax.set_ylabel(r"$x_1 / a$  (vertical: axis 1, the loading axis)")
@@ -261,7 +413,7 @@ def draw(rev, out, title=None, max_width_fraction=0.30, min_width=0.25, dpi=160,
                    title=(rf"line width $\propto |f_n|$ (widest: $|f_n|$ = {fmax:.3g} "
                           r"$\sigma_2 a$); $a$ = mean grain diameter; $x_1$ drawn vertically"),
                    title_fontsize=8.5)
-    fig.savefig(out, dpi=dpi)
+    write_atomic(out, lambda tmp: fig.savefig(tmp, dpi=dpi))
     plt.close(fig)
     return counts, int(fn.size), lines_drawn, int(idx.size), fmax
 
@@ -292,21 +444,26 @@ def main(argv=None):
                    help="also write the drawn line pieces (CSV: contact, grains, colour, f_n, "
                         "end points in plot coordinates x2, x1)")
     args = p.parse_args(argv)
-    try:
-        rev = read_rev(args.rev)
-        counts, touching, lines, pieces, fmax = draw(
-            rev, args.out, title=args.title, max_width_fraction=args.max_width,
-            min_width=args.min_width, dpi=args.dpi, draw_images=not args.no_images,
-            size=args.size, segments_out=args.segments_out, source_name=args.rev,
-            legend=not args.no_legend)
-    except (OSError, KeyError, RuntimeError, ValueError) as e:
-        print(f"dem-draw: {e}", file=sys.stderr)
-        return 1
+    if args.dpi <= 0 or not args.size > 0 or not args.max_width > 0 or not args.min_width >= 0:
+        p.error("--dpi, --size and --max-width must be positive, --min-width >= 0")
+    return run_main("dem-draw", lambda: draw_file(args))
+
+
+def draw_file(args):
+    # The REV is read and checked, and the outputs' folders checked, before anything is drawn.
+    rev = read_rev(args.rev)
+    check_output(args.out)
+    if args.segments_out:
+        check_output(args.segments_out, picture=False)
+    counts, touching, lines, pieces, fmax = draw(
+        rev, args.out, title=args.title, max_width_fraction=args.max_width,
+        min_width=args.min_width, dpi=args.dpi, draw_images=not args.no_images,
+        size=args.size, segments_out=args.segments_out, source_name=args.rev,
+        legend=not args.no_legend)
     print(f"red={counts['red']} green={counts['green']} blue={counts['blue']}")
     print(f"grains={rev['radius'].size} touching={touching} lines={lines} pieces={pieces} "
           f"max_abs_fn={fmax:.6g}")
     return 0
-
 
 if __name__ == "__main__":
     sys.exit(main())

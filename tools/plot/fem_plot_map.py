@@ -16,8 +16,86 @@ usage error.
 import argparse
 import os
 import sys
+import tempfile
 
 import numpy as np
+
+# --- Checked input and output files (the same block in every plotting tool of tools/plot). ---
+PICTURE_TYPES = (".png", ".pdf", ".svg")
+
+
+class FileError(Exception):
+    """An error about one file; the message reads `FILE: what is wrong (expected ...)`."""
+
+
+def check_input(path, expected):
+    """path is a readable, non-empty regular file."""
+    if os.path.isdir(path):
+        raise FileError(f"{path}: is a directory (expected {expected})")
+    if not os.path.exists(path):
+        raise FileError(f"{path}: no such file (expected {expected})")
+    try:
+        with open(path, "rb") as f:
+            empty = not f.read(1)
+    except OSError as e:
+        raise FileError(f"{path}: cannot read: {e.strerror or e}") from None
+    if empty:
+        raise FileError(f"{path}: empty file (expected {expected})")
+
+
+def check_output(path, picture=True):
+    """Checked before any work: a failure here costs nothing and leaves path as it was."""
+    folder = os.path.dirname(path) or "."
+    ext = os.path.splitext(path)[1].lower()
+    if picture and ext not in PICTURE_TYPES:
+        raise FileError(f"{path}: unknown picture type '{ext}' (expected a name ending in "
+                        f"{', '.join(PICTURE_TYPES)})")
+    if os.path.isdir(path):
+        raise FileError(f"{path}: is a directory (expected the name of a file to write)")
+    if not os.path.isdir(folder):
+        raise FileError(f"{path}: cannot write: no folder {folder} (expected an existing folder)")
+    if not os.access(folder, os.W_OK):
+        raise FileError(f"{path}: cannot write: folder {folder} is not writable")
+
+
+def write_atomic(path, write):
+    """write(tmp) into a temporary beside path, renamed onto path only once complete: a failed
+    write removes the temporary and leaves an existing path untouched."""
+    folder, name = os.path.split(path)
+    stem, ext = os.path.splitext(name)
+    try:
+        fd, tmp = tempfile.mkstemp(prefix=f".{stem}.", suffix=f".tmp{ext}", dir=folder or ".")
+    except OSError as e:
+        raise FileError(f"{path}: cannot write: {e.strerror or e}") from None
+    os.close(fd)
+    try:
+        write(tmp)
+        mask = os.umask(0)
+        os.umask(mask)
+        os.chmod(tmp, 0o666 & ~mask)  # mkstemp's 0600 would make the picture private
+        os.replace(tmp, path)
+    except OSError as e:
+        raise FileError(f"{path}: cannot write: {e.strerror or e}") from None
+    finally:
+        if os.path.exists(tmp):
+            os.remove(tmp)
+
+
+def run_main(prog, body):
+    """body() -> exit status; every error becomes one line `prog: ...` and exit 1."""
+    try:
+        return body()
+    except FileError as e:
+        message = str(e)
+    except ImportError as e:
+        message = f"needs the Python module {e.name} ({sys.executable}: set FEMDEM_PLOT_PYTHON)"
+    except MemoryError:
+        message = "out of memory"
+    except Exception as e:  # a last resort: a message, never a traceback
+        message = f"unexpected error: {type(e).__name__}: {e}"
+    print(f"{prog}: {message}", file=sys.stderr)
+    return 1
+# --- End of the checked-files block. ---
 
 # Boundary node order of one element, corner and mid-side nodes alternating (gmsh numbering).
 OUTLINE = {4: [0, 1, 2, 3], 8: [0, 4, 1, 5, 2, 6, 3, 7], 6: [0, 3, 1, 4, 2, 5], 3: [0, 1, 2]}
@@ -44,17 +122,20 @@ def pick_increment(h5, nodes, eps_target):
 
 
 RESULTS_FORMAT, RESULTS_VERSION = "femdem-fem-results", 1
+RESULTS_EXPECTED = "a results.h5 of fem-run or femdem run"
 
 
 def read_results(h5py, path, eps_target, field):
     """The mesh and the increment closest to eps_target, checked (shapes, types, finiteness,
     node indices): a malformed file gives a RuntimeError naming the file and the dataset."""
-    if os.path.isdir(path):
-        raise RuntimeError(f"{path}: is a directory, not a results file")
-    if not os.path.isfile(path):
-        raise RuntimeError(f"{path}: no such file")
+    check_input(path, RESULTS_EXPECTED)
     try:
-        with h5py.File(path, "r") as h5:
+        h5 = h5py.File(path, "r")
+    except OSError:
+        raise FileError(f"{path}: not an HDF5 file (truncated or another format; expected "
+                        f"{RESULTS_EXPECTED})") from None
+    try:
+        with h5:
             # libfem's ResultsWriter marks its files (docs/formats.md).
             fmt = h5.attrs.get("format")
             fmt = fmt.decode() if isinstance(fmt, bytes) else fmt
@@ -100,9 +181,9 @@ def read_results(h5py, path, eps_target, field):
                                    "finite floats")
             time = float(inc.attrs["time"]) if "time" in inc.attrs else float("nan")
     except RuntimeError as e:
-        raise RuntimeError(f"{path}: {e}") from None
+        raise FileError(f"{path}: {e}") from None
     except (OSError, KeyError, ValueError, TypeError, IndexError) as e:  # h5py's, numpy's
-        raise RuntimeError(f"{path}: cannot read: {e}") from None
+        raise FileError(f"{path}: cannot read: {e} (expected {RESULTS_EXPECTED})") from None
     return nodes, conn, key, eps, u, values, time
 
 
@@ -119,45 +200,46 @@ def main(argv=None):
     p.add_argument("--title", default=None)
     p.add_argument("--dpi", type=int, default=150)
     a = p.parse_args(argv)
-    try:
-        import h5py
+    if a.dpi <= 0:
+        p.error(f"--dpi {a.dpi}: expected a positive integer")
+    return run_main("fem-plot-map", lambda: plot_map(a))
 
-        # The file is checked before matplotlib is imported (a second): a bad file fails fast.
-        nodes, conn, key, eps, u, values, time = read_results(h5py, a.results, a.eps11, a.field)
-        import matplotlib
 
-        matplotlib.use("Agg")
-        import matplotlib.pyplot as plt
-        from matplotlib.collections import PolyCollection
+def plot_map(a):
+    import h5py
 
-        label = a.field
-        if a.field == "strain_deviator_J2":
-            values = np.sqrt(np.maximum(values, 0.0))
-            label = r"$\sqrt{J_2(e)}$ (strain deviator, -)"
-        x = nodes + a.scale * u
-        polys = [x[el[OUTLINE[conn.shape[1]]]] for el in conn]
-        fig, ax = plt.subplots(figsize=(4.6, 6.4))
-        pc = PolyCollection(polys, array=values, cmap="viridis", edgecolors="0.25",
-                            linewidths=0.3)
-        ax.add_collection(pc)
-        ax.autoscale_view()
-        ax.set_aspect("equal")
-        ax.set_xlabel("x (m)" if np.ptp(nodes[:, 0]) < 10 else "x")
-        ax.set_ylabel("y (m)" if np.ptp(nodes[:, 1]) < 10 else "y")
-        scale = "" if a.scale == 1 else f", displacement x{a.scale:g}"
-        ax.set_title(a.title or f"deformed mesh at $\\varepsilon_{{11}}$ = {100 * eps:.2f} %"
-                     f"{scale}", fontsize=10)
-        cb = fig.colorbar(pc, ax=ax, shrink=0.8)
-        cb.set_label(label)
-        fig.tight_layout()
-        tmp = a.out + ".tmp.png"
-        fig.savefig(tmp, dpi=a.dpi)
-        os.replace(tmp, a.out)
-        print(f"increment={int(key)} eps11={eps:.6g} time={time:.6g} field={a.field} "
-              f"min={values.min():.6g} max={values.max():.6g}")
-    except (OSError, RuntimeError, ValueError, KeyError) as e:
-        print(f"fem-plot-map: {e}", file=sys.stderr)
-        return 1
+    # The file is checked before matplotlib is imported (a second): a bad file fails fast.
+    nodes, conn, key, eps, u, values, time = read_results(h5py, a.results, a.eps11, a.field)
+    check_output(a.out)
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    from matplotlib.collections import PolyCollection
+
+    label = a.field
+    if a.field == "strain_deviator_J2":
+        values = np.sqrt(np.maximum(values, 0.0))
+        label = r"$\sqrt{J_2(e)}$ (strain deviator, -)"
+    x = nodes + a.scale * u
+    polys = [x[el[OUTLINE[conn.shape[1]]]] for el in conn]
+    fig, ax = plt.subplots(figsize=(4.6, 6.4))
+    pc = PolyCollection(polys, array=values, cmap="viridis", edgecolors="0.25",
+                        linewidths=0.3)
+    ax.add_collection(pc)
+    ax.autoscale_view()
+    ax.set_aspect("equal")
+    ax.set_xlabel("x (m)" if np.ptp(nodes[:, 0]) < 10 else "x")
+    ax.set_ylabel("y (m)" if np.ptp(nodes[:, 1]) < 10 else "y")
+    scale = "" if a.scale == 1 else f", displacement x{a.scale:g}"
+    ax.set_title(a.title or f"deformed mesh at $\\varepsilon_{{11}}$ = {100 * eps:.2f} %"
+                 f"{scale}", fontsize=10)
+    cb = fig.colorbar(pc, ax=ax, shrink=0.8)
+    cb.set_label(label)
+    fig.tight_layout()
+    write_atomic(a.out, lambda tmp: fig.savefig(tmp, dpi=a.dpi))
+    print(f"increment={int(key)} eps11={eps:.6g} time={time:.6g} field={a.field} "
+          f"min={values.min():.6g} max={values.max():.6g}")
     return 0
 
 

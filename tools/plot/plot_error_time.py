@@ -14,30 +14,131 @@ import csv
 import math
 import os
 import sys
+import tempfile
+
+# --- Checked input and output files (the same block in every plotting tool of tools/plot). ---
+PICTURE_TYPES = (".png", ".pdf", ".svg")
+
+
+class FileError(Exception):
+    """An error about one file; the message reads `FILE: what is wrong (expected ...)`."""
+
+
+def check_input(path, expected):
+    """path is a readable, non-empty regular file."""
+    if os.path.isdir(path):
+        raise FileError(f"{path}: is a directory (expected {expected})")
+    if not os.path.exists(path):
+        raise FileError(f"{path}: no such file (expected {expected})")
+    try:
+        with open(path, "rb") as f:
+            empty = not f.read(1)
+    except OSError as e:
+        raise FileError(f"{path}: cannot read: {e.strerror or e}") from None
+    if empty:
+        raise FileError(f"{path}: empty file (expected {expected})")
+
+
+def check_output(path, picture=True):
+    """Checked before any work: a failure here costs nothing and leaves path as it was."""
+    folder = os.path.dirname(path) or "."
+    ext = os.path.splitext(path)[1].lower()
+    if picture and ext not in PICTURE_TYPES:
+        raise FileError(f"{path}: unknown picture type '{ext}' (expected a name ending in "
+                        f"{', '.join(PICTURE_TYPES)})")
+    if os.path.isdir(path):
+        raise FileError(f"{path}: is a directory (expected the name of a file to write)")
+    if not os.path.isdir(folder):
+        raise FileError(f"{path}: cannot write: no folder {folder} (expected an existing folder)")
+    if not os.access(folder, os.W_OK):
+        raise FileError(f"{path}: cannot write: folder {folder} is not writable")
+
+
+def write_atomic(path, write):
+    """write(tmp) into a temporary beside path, renamed onto path only once complete: a failed
+    write removes the temporary and leaves an existing path untouched."""
+    folder, name = os.path.split(path)
+    stem, ext = os.path.splitext(name)
+    try:
+        fd, tmp = tempfile.mkstemp(prefix=f".{stem}.", suffix=f".tmp{ext}", dir=folder or ".")
+    except OSError as e:
+        raise FileError(f"{path}: cannot write: {e.strerror or e}") from None
+    os.close(fd)
+    try:
+        write(tmp)
+        mask = os.umask(0)
+        os.umask(mask)
+        os.chmod(tmp, 0o666 & ~mask)  # mkstemp's 0600 would make the picture private
+        os.replace(tmp, path)
+    except OSError as e:
+        raise FileError(f"{path}: cannot write: {e.strerror or e}") from None
+    finally:
+        if os.path.exists(tmp):
+            os.remove(tmp)
+
+
+def run_main(prog, body):
+    """body() -> exit status; every error becomes one line `prog: ...` and exit 1."""
+    try:
+        return body()
+    except FileError as e:
+        message = str(e)
+    except ImportError as e:
+        message = f"needs the Python module {e.name} ({sys.executable}: set FEMDEM_PLOT_PYTHON)"
+    except MemoryError:
+        message = "out of memory"
+    except Exception as e:  # a last resort: a message, never a traceback
+        message = f"unexpected error: {type(e).__name__}: {e}"
+    print(f"{prog}: {message}", file=sys.stderr)
+    return 1
+# --- End of the checked-files block. ---
 
 COLUMNS = ("study", "parameter", "value", "error_metric", "error", "wall_s")
+
+
+CSV_EXPECTED = "a study CSV with the columns " + ",".join(COLUMNS) + ", one line a run"
 
 
 def read(paths):
     rows = []
     for path in paths:
+        rows += read_one(path)
+    return rows
+
+
+def read_one(path):
+    """The lines of one study CSV, checked: a complete line, error and wall_s numbers with
+    wall_s > 0 and a finite error >= 0; a bad file gives a FileError naming the line."""
+    check_input(path, CSV_EXPECTED)
+    try:
         with open(path, newline="") as f:
-            reader = csv.DictReader(f)
-            missing = [c for c in COLUMNS if c not in (reader.fieldnames or [])]
-            if missing:
-                raise RuntimeError(f"{path}: missing column(s) {', '.join(missing)} "
-                                   f"(expected {','.join(COLUMNS)})")
-            for n, r in enumerate(reader, start=2):
-                try:
-                    err, wall = float(r["error"]), float(r["wall_s"])
-                except ValueError:
-                    raise RuntimeError(f"{path}: line {n}: error and wall_s must be numbers")
-                if not (wall > 0 and err >= 0 and math.isfinite(err)):
-                    raise RuntimeError(f"{path}: line {n}: expected wall_s > 0 and a finite "
-                                       "error >= 0")
-                rows.append(dict(r, error=err, wall_s=wall))
+            lines = list(csv.reader(f))
+    except (OSError, UnicodeDecodeError, csv.Error) as e:
+        raise FileError(f"{path}: cannot read: {getattr(e, 'strerror', None) or e}") from None
+    header = [c.strip() for c in lines[0]]
+    missing = [c for c in COLUMNS if c not in header]
+    if missing:
+        raise FileError(f"{path}: line 1: missing column(s) {', '.join(missing)} "
+                        f"(expected {CSV_EXPECTED})")
+    rows = []
+    for n, cells in enumerate(lines[1:], start=2):
+        if not cells:
+            continue
+        if len(cells) != len(header):
+            raise FileError(f"{path}: line {n}: {len(cells)} values, expected {len(header)} "
+                            "(one per header column; a truncated file?)")
+        r = dict(zip(header, cells))
+        try:
+            err, wall = float(r["error"]), float(r["wall_s"])
+        except ValueError:
+            raise FileError(f"{path}: line {n}: error '{r['error']}', wall_s '{r['wall_s']}' "
+                            "(expected numbers)") from None
+        if not (wall > 0 and math.isfinite(wall) and err >= 0 and math.isfinite(err)):
+            raise FileError(f"{path}: line {n}: error {err:g}, wall_s {wall:g} (expected "
+                            "wall_s > 0 and a finite error >= 0)")
+        rows.append(dict(r, error=err, wall_s=wall))
     if not rows:
-        raise RuntimeError("no data lines")
+        raise FileError(f"{path}: no data lines (expected {CSV_EXPECTED})")
     return rows
 
 
@@ -56,64 +157,65 @@ def main(argv=None):
     p.add_argument("--title", default="Error against run time")
     p.add_argument("--dpi", type=int, default=150)
     a = p.parse_args(argv)
-    try:
-        import matplotlib
+    if a.dpi <= 0:
+        p.error(f"--dpi {a.dpi}: expected a positive integer")
+    return run_main("plot-error-time", lambda: plot_studies(a))
 
-        matplotlib.use("Agg")
-        import matplotlib.pyplot as plt
 
-        rows = read(a.csv)
-        metrics = sorted({r["error_metric"] for r in rows})
-        metric = a.metric or (metrics[0] if len(metrics) == 1 else None)
-        if metric is None:
-            raise RuntimeError(f"several error metrics ({', '.join(metrics)}): pick one with "
-                               "--metric")
-        rows = [r for r in rows if r["error_metric"] == metric]
-        if not rows:
-            raise RuntimeError(f"no line with error_metric {metric} (have {', '.join(metrics)})")
-        series = {}
-        for r in rows:
-            series.setdefault((r["study"], r["parameter"]), []).append(r)
-        fig, ax = plt.subplots(figsize=(6.8, 4.8))
-        markers = "osD^v<>p*h"
-        for k, ((study, param), pts) in enumerate(sorted(series.items())):
-            pts.sort(key=lambda r: sort_key(r["value"]))
-            # An error of exactly 0 is the reference run of the study: no point on a log axis.
-            refs = [r["value"] for r in pts if r["error"] == 0]
-            shown = [r for r in pts if r["error"] > 0]
-            if not shown:
-                raise RuntimeError(f"series {study}: {param}: every error is 0")
-            label = f"{study}: {param}" + (f" (reference {', '.join(refs)})" if refs else "")
-            ax.loglog([r["wall_s"] for r in shown], [r["error"] for r in shown],
-                      "-" + markers[k % len(markers)], label=label)
-            for r in shown:
-                ax.annotate(r["value"], (r["wall_s"], r["error"]), fontsize=7,
-                            textcoords="offset points", xytext=(4, 3))
-            best = min(shown, key=lambda r: r["error"])
-            print(f"series={study}:{param} points={len(shown)} best_error={best['error']:.4g} "
-                  f"at_wall_s={best['wall_s']:.4g}")
-        # Within one decade the default log labels (1.25x10^-1) are hard to read: plain numbers.
-        from matplotlib.ticker import FuncFormatter
+def plot_studies(a):
+    rows = read(a.csv)
+    metrics = sorted({r["error_metric"] for r in rows})
+    metric = a.metric or (metrics[0] if len(metrics) == 1 else None)
+    if metric is None:
+        raise FileError(f"{', '.join(a.csv)}: several error metrics ({', '.join(metrics)}) "
+                        "(expected one, or --metric to pick one)")
+    rows = [r for r in rows if r["error_metric"] == metric]
+    if not rows:
+        raise FileError(f"{', '.join(a.csv)}: no line with error_metric {metric} "
+                        f"(expected one of {', '.join(metrics)})")
+    check_output(a.out)
+    import matplotlib
 
-        plain = FuncFormatter(lambda v, _: f"{v:g}")
-        for axis, (lo, hi) in ((ax.xaxis, ax.get_xlim()), (ax.yaxis, ax.get_ylim())):
-            if hi < 10 * lo:
-                axis.set_major_formatter(plain)
-                axis.set_minor_formatter(plain)
-        ax.set_xlabel("run time (s, wall clock)")
-        ax.set_ylabel(f"error: {metric}")
-        ax.set_title(a.title, fontsize=10)
-        ax.grid(True, which="both", alpha=0.3)
-        ax.legend(fontsize=8)
-        fig.tight_layout()
-        tmp = a.out + ".tmp.png"
-        fig.savefig(tmp, dpi=a.dpi)
-        os.replace(tmp, a.out)
-    except (OSError, RuntimeError, ValueError) as e:
-        print(f"plot-error-time: {e}", file=sys.stderr)
-        return 1
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    series = {}
+    for r in rows:
+        series.setdefault((r["study"], r["parameter"]), []).append(r)
+    fig, ax = plt.subplots(figsize=(6.8, 4.8))
+    markers = "osD^v<>p*h"
+    for k, ((study, param), pts) in enumerate(sorted(series.items())):
+        pts.sort(key=lambda r: sort_key(r["value"]))
+        # An error of exactly 0 is the reference run of the study: no point on a log axis.
+        refs = [r["value"] for r in pts if r["error"] == 0]
+        shown = [r for r in pts if r["error"] > 0]
+        if not shown:
+            raise FileError(f"{', '.join(a.csv)}: series {study}: {param}: every error is 0")
+        label = f"{study}: {param}" + (f" (reference {', '.join(refs)})" if refs else "")
+        ax.loglog([r["wall_s"] for r in shown], [r["error"] for r in shown],
+                  "-" + markers[k % len(markers)], label=label)
+        for r in shown:
+            ax.annotate(r["value"], (r["wall_s"], r["error"]), fontsize=7,
+                        textcoords="offset points", xytext=(4, 3))
+        best = min(shown, key=lambda r: r["error"])
+        print(f"series={study}:{param} points={len(shown)} best_error={best['error']:.4g} "
+              f"at_wall_s={best['wall_s']:.4g}")
+    # Within one decade the default log labels (1.25x10^-1) are hard to read: plain numbers.
+    from matplotlib.ticker import FuncFormatter
+
+    plain = FuncFormatter(lambda v, _: f"{v:g}")
+    for axis, (lo, hi) in ((ax.xaxis, ax.get_xlim()), (ax.yaxis, ax.get_ylim())):
+        if hi < 10 * lo:
+            axis.set_major_formatter(plain)
+            axis.set_minor_formatter(plain)
+    ax.set_xlabel("run time (s, wall clock)")
+    ax.set_ylabel(f"error: {metric}")
+    ax.set_title(a.title, fontsize=10)
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    write_atomic(a.out, lambda tmp: fig.savefig(tmp, dpi=a.dpi))
     return 0
-
 
 if __name__ == "__main__":
     sys.exit(main())

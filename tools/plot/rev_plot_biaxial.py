@@ -13,25 +13,151 @@ Exit 0 on success, 1 on a runtime failure, 2 on a usage error.
 import argparse
 import os
 import sys
+import tempfile
 
 import numpy as np
+
+# --- Checked input and output files (the same block in every plotting tool of tools/plot). ---
+PICTURE_TYPES = (".png", ".pdf", ".svg")
+
+
+class FileError(Exception):
+    """An error about one file; the message reads `FILE: what is wrong (expected ...)`."""
+
+
+def check_input(path, expected):
+    """path is a readable, non-empty regular file."""
+    if os.path.isdir(path):
+        raise FileError(f"{path}: is a directory (expected {expected})")
+    if not os.path.exists(path):
+        raise FileError(f"{path}: no such file (expected {expected})")
+    try:
+        with open(path, "rb") as f:
+            empty = not f.read(1)
+    except OSError as e:
+        raise FileError(f"{path}: cannot read: {e.strerror or e}") from None
+    if empty:
+        raise FileError(f"{path}: empty file (expected {expected})")
+
+
+def check_output(path, picture=True):
+    """Checked before any work: a failure here costs nothing and leaves path as it was."""
+    folder = os.path.dirname(path) or "."
+    ext = os.path.splitext(path)[1].lower()
+    if picture and ext not in PICTURE_TYPES:
+        raise FileError(f"{path}: unknown picture type '{ext}' (expected a name ending in "
+                        f"{', '.join(PICTURE_TYPES)})")
+    if os.path.isdir(path):
+        raise FileError(f"{path}: is a directory (expected the name of a file to write)")
+    if not os.path.isdir(folder):
+        raise FileError(f"{path}: cannot write: no folder {folder} (expected an existing folder)")
+    if not os.access(folder, os.W_OK):
+        raise FileError(f"{path}: cannot write: folder {folder} is not writable")
+
+
+def write_atomic(path, write):
+    """write(tmp) into a temporary beside path, renamed onto path only once complete: a failed
+    write removes the temporary and leaves an existing path untouched."""
+    folder, name = os.path.split(path)
+    stem, ext = os.path.splitext(name)
+    try:
+        fd, tmp = tempfile.mkstemp(prefix=f".{stem}.", suffix=f".tmp{ext}", dir=folder or ".")
+    except OSError as e:
+        raise FileError(f"{path}: cannot write: {e.strerror or e}") from None
+    os.close(fd)
+    try:
+        write(tmp)
+        mask = os.umask(0)
+        os.umask(mask)
+        os.chmod(tmp, 0o666 & ~mask)  # mkstemp's 0600 would make the picture private
+        os.replace(tmp, path)
+    except OSError as e:
+        raise FileError(f"{path}: cannot write: {e.strerror or e}") from None
+    finally:
+        if os.path.exists(tmp):
+            os.remove(tmp)
+
+
+def run_main(prog, body):
+    """body() -> exit status; every error becomes one line `prog: ...` and exit 1."""
+    try:
+        return body()
+    except FileError as e:
+        message = str(e)
+    except ImportError as e:
+        message = f"needs the Python module {e.name} ({sys.executable}: set FEMDEM_PLOT_PYTHON)"
+    except MemoryError:
+        message = "out of memory"
+    except Exception as e:  # a last resort: a message, never a traceback
+        message = f"unexpected error: {type(e).__name__}: {e}"
+    print(f"{prog}: {message}", file=sys.stderr)
+    return 1
+# --- End of the checked-files block. ---
 
 NEEDED = ("eps11", "epsv", "q_over_s2")
 MICRO = ("cemented_fraction", "coordination", "sliding_fraction")
 
 
+CSV_EXPECTED = ("a dem-run --csv file: a header line with the columns " + ",".join(NEEDED) +
+                ", then one line of numbers per output")
+
+
 def read_csv(path):
-    with open(path) as f:
-        header = f.readline().strip().split(",")
+    """The columns of a dem-run CSV file, checked: every line complete, every cell a number,
+    the plotted columns finite; a bad file gives a FileError naming the line and the column."""
+    check_input(path, CSV_EXPECTED)
+    try:
+        with open(path, newline="") as f:
+            lines = f.read().splitlines()
+    except (OSError, UnicodeDecodeError) as e:
+        raise FileError(f"{path}: cannot read: {getattr(e, 'strerror', None) or e} "
+                        f"(expected {CSV_EXPECTED})") from None
+    header = [c.strip() for c in lines[0].split(",")]
     missing = [c for c in NEEDED if c not in header]
     if missing:
-        raise RuntimeError(f"{path}: no column {', '.join(missing)} in the header")
-    data = np.genfromtxt(path, delimiter=",", skip_header=1, ndmin=2)
-    if data.size == 0:
-        raise RuntimeError(f"{path}: no data lines")
-    if data.shape[1] != len(header):
-        raise RuntimeError(f"{path}: {data.shape[1]} values a line, {len(header)} columns")
-    return {name: data[:, k] for k, name in enumerate(header)}
+        raise FileError(f"{path}: line 1: no column {', '.join(missing)} in the header "
+                        f"(expected {CSV_EXPECTED})")
+    if len(set(header)) != len(header):
+        raise FileError(f"{path}: line 1: a column named twice in the header")
+    rows, numbers = [], []
+    for n, line in enumerate(lines[1:], start=2):
+        if not line.strip():
+            continue
+        cells = line.split(",")
+        if len(cells) != len(header):
+            raise FileError(f"{path}: line {n}: {len(cells)} values, expected {len(header)} "
+                            "(one per header column; a truncated file?)")
+        try:
+            rows.append([float(c) for c in cells])
+        except ValueError:
+            k = next(k for k, c in enumerate(cells) if not is_number(c))
+            raise FileError(f"{path}: line {n}, column {header[k]}: '{cells[k].strip()}' is "
+                            "not a number") from None
+        numbers.append(n)
+    if not rows:
+        raise FileError(f"{path}: no data lines (expected {CSV_EXPECTED})")
+    data = np.array(rows)
+    run = {name: data[:, k] for k, name in enumerate(header)}
+    run["_path"], run["_lines"] = path, numbers
+    check_finite(run, NEEDED)
+    return run
+
+
+def is_number(cell):
+    try:
+        float(cell)
+        return True
+    except ValueError:
+        return False
+
+
+def check_finite(run, columns):
+    for name in columns:
+        bad = np.nonzero(~np.isfinite(run[name]))[0]
+        if bad.size:
+            k = bad[0]
+            raise FileError(f"{run['_path']}: line {run['_lines'][k]}, column {name}: "
+                            f"{run[name][k]} (expected a finite number)")
 
 
 def peak(run):
@@ -87,8 +213,16 @@ def plot_macro(runs, labels, out, layout="panels", title=None, dpi=160, mark_pea
                 bbox_to_anchor=(0.04, 0.02, 0.9, 0.9) if layout == "twin" else None)
     ax_q.set_title(title or r"REV biaxial test ($\sigma_{22} = \sigma_2$, compression positive)",
                    fontsize=11)
-    fig.savefig(out, dpi=dpi)
+    write_atomic(out, lambda tmp: fig.savefig(tmp, dpi=dpi))
     plt.close(fig)
+
+
+def check_micro(run):
+    missing = [c for c in MICRO if c not in run]
+    if missing:
+        raise FileError(f"{run['_path']}: line 1: no column {', '.join(missing)} (expected "
+                        f"the micro-structure columns {','.join(MICRO)} for --micro-out)")
+    check_finite(run, MICRO)
 
 
 def plot_micro(runs, labels, out, title=None, dpi=160):
@@ -100,9 +234,6 @@ def plot_micro(runs, labels, out, title=None, dpi=160):
     colours = plt.rcParams["axes.prop_cycle"].by_key()["color"]
     fig, axes = plt.subplots(3, 1, figsize=(6.4, 8.0), sharex=True, constrained_layout=True)
     for n, (run, label) in enumerate(zip(runs, labels)):
-        missing = [c for c in MICRO if c not in run]
-        if missing:
-            raise RuntimeError(f"run {label}: no column {', '.join(missing)} for --micro-out")
         c = colours[n % len(colours)]
         e = 100.0 * run["eps11"]
         axes[0].plot(e, run["cemented_fraction"], color=c, lw=1.5, label=label)
@@ -126,7 +257,7 @@ def plot_micro(runs, labels, out, title=None, dpi=160):
                                    label="without rattlers (grains with < 2 contacts, removed iteratively)")],
                    fontsize=8.5)
     axes[0].set_title(title or "REV biaxial test: micro-structure", fontsize=11)
-    fig.savefig(out, dpi=dpi)
+    write_atomic(out, lambda tmp: fig.savefig(tmp, dpi=dpi))
     plt.close(fig)
 
 
@@ -152,24 +283,32 @@ def main(argv=None):
     labels = args.label or []
     if labels and len(labels) != len(args.csv):
         p.error(f"{len(labels)} --label for {len(args.csv)} --csv")
+    if args.dpi <= 0:
+        p.error(f"--dpi {args.dpi}: expected a positive integer")
     if not labels:
         labels = [os.path.splitext(os.path.basename(c))[0] for c in args.csv]
-    try:
-        runs = [read_csv(c) for c in args.csv]
-        plot_macro(runs, labels, args.out, layout=args.layout, title=args.title, dpi=args.dpi,
-                   mark_peak=not args.no_peak)
-        if args.micro_out:
-            plot_micro(runs, labels, args.micro_out, dpi=args.dpi)
-    except (OSError, RuntimeError, ValueError) as e:
-        print(f"rev-plot-biaxial: {e}", file=sys.stderr)
-        return 1
+    return run_main("rev-plot-biaxial", lambda: plot_all(args, labels))
+
+
+def plot_all(args, labels):
+    # Everything is read and checked before anything is drawn or written.
+    runs = [read_csv(c) for c in args.csv]
+    outs = [args.out] + ([args.micro_out] if args.micro_out else [])
+    for out in outs:
+        check_output(out)
+    if args.micro_out:
+        for run in runs:
+            check_micro(run)
+    plot_macro(runs, labels, args.out, layout=args.layout, title=args.title, dpi=args.dpi,
+               mark_peak=not args.no_peak)
+    if args.micro_out:
+        plot_micro(runs, labels, args.micro_out, dpi=args.dpi)
     for run, label in zip(runs, labels):
         qp, ep = peak(run)
         print(f"run={label.replace(' ', '_')} points={run['eps11'].size} peak_q={qp:.6g} "
               f"at_eps11={ep:.6g} final_q={run['q_over_s2'][-1]:.6g} "
               f"final_epsv={run['epsv'][-1]:.6g}")
     return 0
-
 
 if __name__ == "__main__":
     sys.exit(main())
