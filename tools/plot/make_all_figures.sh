@@ -16,9 +16,16 @@
 #   rev-study quick) for a check in minutes; the committed figures are the full ones
 #   (about 25 minutes on 2 cores). THREADS (default 2) for femdem run.
 set -euo pipefail
+prog=make-all-figures
+# A failed step names itself (its own message, if any, is printed above this line).
+trap 'echo "$prog: failed (exit $?): $BASH_COMMAND" >&2' ERR
 if [[ $# -lt 1 || $# -gt 2 ]]; then
-  echo "usage: $0 BUILD_DIR [IMG_DIR]" >&2
+  echo "usage: $prog BUILD_DIR [IMG_DIR]" >&2
   exit 2
+fi
+if [[ ! -d $1 || ! -f $1/CMakeCache.txt ]]; then
+  echo "$prog: $1: not a build folder (expected a configured and built femdem build folder)" >&2
+  exit 1
 fi
 build=$(cd "$1" && pwd)
 bin=$build/bin
@@ -31,14 +38,17 @@ else
   root=$(sed -n 's/^femdem_SOURCE_DIR:STATIC=//p' "$build/CMakeCache.txt")
 fi
 img=${2:-$root/docs/img}
-mkdir -p "$img"
+if ! mkdir -p "$img" 2> /dev/null || [[ ! -w $img ]]; then
+  echo "$prog: $img: cannot create or write the folder (expected a writable IMG_DIR)" >&2
+  exit 1
+fi
 img=$(cd "$img" && pwd)
 python=${PYTHON:-/usr/bin/python3}
 threads=${THREADS:-2}
 for tool in dem-pack dem-run fem-run femdem dem-draw rev-plot-biaxial make-rev-figures \
             fem-plot-map plot-newton plot-error-time; do
   if [[ ! -x $bin/$tool ]]; then
-    echo "$0: $bin/$tool missing (configure and build first: cmake --build $build)" >&2
+    echo "$prog: $bin/$tool: missing (configure and build first: cmake --build $build)" >&2
     exit 1
   fi
 done

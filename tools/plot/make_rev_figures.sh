@@ -9,17 +9,27 @@
 #   N_GRAINS (empty: the default config's), WORK_DIR (keeps the .h5/.csv files; default a
 #   temporary folder removed at the end).
 set -euo pipefail
+prog=make-rev-figures
+# A failed step names itself (its own message, if any, is printed above this line).
+trap 'echo "$prog: failed (exit $?): $BASH_COMMAND" >&2' ERR
 if [[ $# -ne 2 ]]; then
-  echo "usage: $0 BUILD_DIR OUT_DIR" >&2
+  echo "usage: $prog BUILD_DIR OUT_DIR" >&2
   exit 2
 fi
+if [[ ! -d $1 || ! -f $1/CMakeCache.txt ]]; then
+  echo "$prog: $1: not a build folder (expected a configured and built femdem build folder)" >&2
+  exit 1
+fi
 build=$(cd "$1" && pwd)
-mkdir -p "$2"
+if ! mkdir -p "$2" 2> /dev/null || [[ ! -w $2 ]]; then
+  echo "$prog: $2: cannot create or write the folder (expected a writable OUT_DIR)" >&2
+  exit 1
+fi
 out=$(cd "$2" && pwd)
 bin=$build/bin
 for tool in dem-pack dem-run dem-draw rev-plot-biaxial; do
   if [[ ! -x $bin/$tool ]]; then
-    echo "$0: $bin/$tool missing (configure and build first: cmake --build $build)" >&2
+    echo "$prog: $bin/$tool: missing (configure and build first: cmake --build $build)" >&2
     exit 1
   fi
 done
