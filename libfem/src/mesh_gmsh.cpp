@@ -2,6 +2,7 @@
 #include <gmsh.h>
 
 #include <cmath>
+#include <fstream>
 #include <map>
 #include <mutex>
 
@@ -36,6 +37,26 @@ std::string describe_type(int type) {
   }
 }
 
+// The MSH versions whose reading is checked (tests/mesh-formats: the same mesh as ASCII 2.2,
+// binary 2.2, ASCII 4.0, ASCII 4.1 and binary 4.1 gives the same results). MSH 1 has no
+// physical names, so its groups could only be numbers: refused, as is any other version.
+void check_msh_version(const std::filesystem::path& file) {
+  std::ifstream in(file, std::ios::binary);
+  std::string first, version;
+  in >> first >> version;
+  if (first == "$NOD" || first == "$PTS")
+    throw Error(file.string() +
+                ": MSH 1 format, which has no physical group names (expected MSH 4.1 or 2.2: "
+                "gmsh -format msh41)");
+  if (first != "$MeshFormat")
+    throw Error(file.string() +
+                ": not a gmsh mesh file (no $MeshFormat header; expected MSH "
+                "4.1 or 2.2)");
+  if (version != "2.2" && version != "4" && version != "4.0" && version != "4.1")
+    throw Error(file.string() + ": MSH version " + version +
+                " (expected 4.1, 4.0 or 2.2, ASCII or binary: gmsh -format msh41)");
+}
+
 }  // namespace
 
 namespace {
@@ -49,6 +70,8 @@ Mesh read_mesh(const std::filesystem::path& file) {
   const std::string ext = file.extension().string();
   if (ext != ".msh" && ext != ".geo")
     throw Error(file.string() + ": mesh files must end in .msh or .geo");
+
+  if (ext == ".msh") check_msh_version(file);
 
   std::lock_guard<std::mutex> lock(gmsh_mutex);
   GmshSession session;
