@@ -241,6 +241,7 @@ def check_plot_newton(tool, d):
         ("log is a folder", os.path.join(d, "log-folder")),
         ("empty log", write(os.path.join(d, "empty.log"), "")),
         ("log without iteration lines", write(os.path.join(d, "other.log"), "hello\n")),
+        ("an HDF5 file as log", other_hdf5(d)),
         ("log with a non-numeric residual",
          write(os.path.join(d, "word.log"), log.replace("|R|/ref 0.01", "|R|/ref abc")))])
     output_cases(tool, log_args, d, good_log)
