@@ -24,7 +24,7 @@ int main(int argc, char** argv) {
   config.seed = 7;
   const double final_strain = argc > 2 ? std::atof(argv[2]) : 0.02;
 
-  // 2. Prepare it: random gas, isotropic compaction to sigma2, bonds switched on (SPEC.md §3).
+  // 2. Prepare it: random gas, isotropic compaction to sigma2, bonds switched on (docs/dem.md).
   PreparationReport report;
   Rev rev(prepare_rev(config, &report));
   std::printf("prepared %d grains: packing %.4f, z %.3f, %llu bonds, %.2f s\n", config.n_grains,

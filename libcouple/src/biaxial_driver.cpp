@@ -1,4 +1,4 @@
-// The in-process FEMxDEM biaxial test (SPEC.md §6).
+// The in-process FEMxDEM biaxial test (docs/couple.md).
 #include <algorithm>
 #include <chrono>
 #include <cmath>

@@ -1,4 +1,4 @@
-// The condensed tangent of an REV (SPEC.md §5, law.tangent: condensed): the quasi-static
+// The condensed tangent of an REV (docs/couple.md, law.tangent: condensed): the quasi-static
 // stiffness of the contact network when the grains are free to move and spin to the new
 // equilibrium (fluctuations condensed out), contact set and sliding states frozen.
 #include <Eigen/SparseLU>

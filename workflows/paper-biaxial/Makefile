@@ -1,4 +1,4 @@
-# The paper's FEMxDEM biaxial test (SPEC.md §6, docs/couple.md).
+# The paper's FEMxDEM biaxial test (docs/couple.md).
 #   make quick   2 x 4 Q8, 80-grain REVs, 5 % axial strain: about two minutes on 2 cores
 #   make paper   8 x 16 Q8 (512 REVs of 400 grains), 10 % in 100 increments: about 13 minutes
 #                on 2 cores (757 s measured on 15 Dec 2026, docs/benchmarks.md)

@@ -1,4 +1,4 @@
-# The paper's case (SPEC.md §6): 8 x 16 = 128 Q8 elements, 4 Gauss points each = 512 REVs of 400
+# The paper's case (docs/couple.md): 8 x 16 = 128 Q8 elements, 4 Gauss points each = 512 REVs of 400
 # disks, 10 % axial strain in 100 increments. The same REV everywhere; localization is seeded
 # deterministically by one weakened element (cell column 0, row 5: element id 41) whose REV has
 # the reduced cohesion p* = 0.5, re-equilibrated at sigma2.

@@ -1,5 +1,5 @@
 #pragma once
-// The DEM REV as a constitutive law of the FEM (SPEC.md §5): one periodic REV per Gauss point.
+// The DEM REV as a constitutive law of the FEM (docs/couple.md): one periodic REV per Gauss point.
 //
 // For a trial F at point q: restore the REV state converged at t_n, drive the cell linearly in F
 // from F_n to F_trial (h = F h0) in a REV time ||F_trial - F_n||_2 / rate (rate = inertial number,
@@ -10,7 +10,7 @@
 // Frames: the FEM works in its (x, y) axes; the REV in its own axes (REV axis 1 is the axis the
 // stand-alone biaxial test compresses). `frame` is the orthogonal Q with F_rev = Q F Q^T,
 // sigma = Q^T sigma_rev Q. The biaxial driver uses the axis swap so that REV axis 1 is the FEM's
-// vertical y (SPEC.md §2: axis 1 vertical).
+// vertical y (axis 1 is vertical, docs/formats.md).
 #include <Eigen/Dense>
 #include <functional>
 #include <memory>

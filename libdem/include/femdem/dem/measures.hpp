@@ -1,5 +1,5 @@
 #pragma once
-// What an REV reports: stress, fabric and the micro quantities of SPEC.md §3.
+// What an REV reports: stress, fabric and the micro quantities of docs/dem.md.
 //
 // Definitions:
 // * contacts: touching pairs (overlap > 0), cohesive or not;

@@ -1,5 +1,5 @@
 #pragma once
-// Sample preparation (SPEC.md §3): random insertion in a loose cell, isotropic compaction to
+// Sample preparation (docs/dem.md): random insertion in a loose cell, isotropic compaction to
 // sigma2 = 1 with mu = 0 and no cohesion (dense state), then friction and cement switched on and
 // the REV re-equilibrated at sigma2 under stress control. The relaxed state is the reference:
 // h0, F = I, and the cemented contacts counted from it. Bitwise reproducible from the seed.
