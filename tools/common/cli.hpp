@@ -2,6 +2,8 @@
 // Minimal command-line parsing shared by femdem's tools: `--key value` and `--flag`, every
 // option declared with its help line, unknown options refused. Exit codes (docs/tools.md):
 // 0 success, 1 runtime failure (bad input file, refused scene), 2 usage error.
+#include <climits>
+#include <cstdint>
 #include <cstdlib>
 #include <iostream>
 #include <map>
@@ -81,13 +83,29 @@ class Arguments {
       usage_error("option '" + name + "' expects a number, got '" + text + "'");
     return value;
   }
-  long long integer(const std::string& name) const {
+  /// An integer in [lo, hi], written in decimal digits (an optional '-' where lo < 0): the
+  /// same values the YAML readers take ("1e3", "2.0", "0x10" and out-of-range values refused).
+  long long integer(const std::string& name, long long lo = LLONG_MIN,
+                    long long hi = LLONG_MAX) const {
     const std::string text = required(name);
-    char* end = nullptr;
-    const long long value = std::strtoll(text.c_str(), &end, 10);
-    if (end == text.c_str() || *end != '\0')
-      usage_error("option '" + name + "' expects an integer, got '" + text + "'");
+    const bool negative = !text.empty() && text[0] == '-';
+    unsigned long long magnitude = 0;
+    if (!parse_digits(text.substr(negative ? 1 : 0), magnitude) ||
+        magnitude > (negative ? 9223372036854775808ULL : 9223372036854775807ULL))
+      range_error(name, text, std::to_string(lo), std::to_string(hi));
+    const long long value =
+        negative
+            ? (magnitude == 9223372036854775808ULL ? LLONG_MIN : -static_cast<long long>(magnitude))
+            : static_cast<long long>(magnitude);
+    if (value < lo || value > hi) range_error(name, text, std::to_string(lo), std::to_string(hi));
     return value;
+  }
+  /// A non-negative integer up to 2^64 - 1 (seeds), decimal digits only.
+  std::uint64_t unsigned_integer(const std::string& name) const {
+    const std::string text = required(name);
+    unsigned long long value = 0;
+    if (!parse_digits(text, value)) range_error(name, text, "0", "18446744073709551615");
+    return static_cast<std::uint64_t>(value);
   }
 
   [[noreturn]] void usage_error(const std::string& message) const {
@@ -108,6 +126,23 @@ class Arguments {
   }
 
  private:
+  // Decimal digits only, no sign, no overflow of 64 bits.
+  static bool parse_digits(const std::string& text, unsigned long long& value) {
+    if (text.empty() || text.size() > 20) return false;
+    value = 0;
+    for (char c : text) {
+      if (c < '0' || c > '9') return false;
+      const unsigned long long digit = static_cast<unsigned long long>(c - '0');
+      if (value > (18446744073709551615ULL - digit) / 10) return false;
+      value = value * 10 + digit;
+    }
+    return true;
+  }
+  [[noreturn]] void range_error(const std::string& name, const std::string& text,
+                                const std::string& lo, const std::string& hi) const {
+    usage_error("option '" + name + "' expects an integer in " + lo + ".." + hi + ", got '" + text +
+                "'");
+  }
   struct Option {
     std::string name, value_name, help, default_value;
   };

@@ -23,6 +23,7 @@
 #include <string>
 
 #include "cli.hpp"
+#include "output_guard.hpp"
 #include "femdem/dem/error.hpp"
 #include "femdem/dem/rev_io.hpp"
 #include "femdem/dem/rev_state.hpp"
@@ -116,7 +117,9 @@ int main(int argc, char** argv) {
       "dem-export",
       "Export an REV state to another code's input format (side-by-side benchmarks).\n"
       "--lammps writes a LAMMPS data file: atom_style sphere, 2d (z = 0), triclinic box with the\n"
-      "first cell vector along x, total velocities v + L x and omega_z, mass = pi r^2.");
+      "first cell vector along x, total velocities v + L x and omega_z, mass = pi r^2.\n"
+      "--lammps is written beside an existing file and renamed over it once complete; it is\n"
+      "locked (FILE.lock) while the export lasts: a second export onto it stops at once, exit 1.");
   args.option("--rev", "rev.h5", "input REV state file (dem-pack, dem-run)");
   args.option("--lammps", "rev.data", "write a LAMMPS data file here");
   args.option("--density-convention", "volume|area",
@@ -133,6 +136,9 @@ int main(int argc, char** argv) {
   const double z_half = args.number("--z-half-thickness");
   if (!(z_half > 0.0)) args.usage_error("--z-half-thickness must be positive");
   try {
+    const std::string target = args.get("--lammps");
+    femdem::cli::check_output_file(target);
+    const femdem::cli::OutputLock lock = femdem::cli::lock_file(target);
     const RevState state = load_rev(rev_path);
     write_lammps(state, rev_path, args.get("--lammps"), convention == "volume", z_half);
     std::printf("atoms=%zu\n", state.size());

@@ -1,9 +1,10 @@
-// dem-pack: prepare a dense cohesive-frictional REV from a YAML configuration (SPEC.md §3).
+// dem-pack: prepare a dense cohesive-frictional REV from a YAML configuration (docs/rev-config.md).
 #include <chrono>
 #include <cstdio>
 #include <iostream>
 
 #include "cli.hpp"
+#include "output_guard.hpp"
 #include "femdem/dem/error.hpp"
 #include "femdem/dem/measures.hpp"
 #include "femdem/dem/preparation.hpp"
@@ -15,7 +16,10 @@ int main(int argc, char** argv) {
   femdem::cli::Arguments args("dem-pack",
                               "Prepare a periodic REV: random insertion, frictionless isotropic "
                               "compaction to sigma2,\nthen friction and cement on and "
-                              "re-equilibration. The REV is bitwise reproducible from its seed.");
+                              "re-equilibration. The REV is bitwise reproducible from its seed.\n"
+                              "--out is written beside an existing file and renamed over it once "
+                              "complete; it is\nlocked (FILE.lock) while the run lasts: a second "
+                              "run onto it stops at once, exit 1.");
   args.option("--config", "rev.yaml",
               "REV configuration (keys in docs/rev-config.md); "
               "without it the paper's defaults");
@@ -25,10 +29,13 @@ int main(int argc, char** argv) {
   args.parse(argc, argv);
   try {
     RevConfig config = args.has("--config") ? load_rev_config(args.get("--config")) : RevConfig{};
-    if (args.has("--seed")) config.seed = static_cast<std::uint64_t>(args.integer("--seed"));
-    if (args.has("--n-grains")) config.n_grains = static_cast<int>(args.integer("--n-grains"));
+    if (args.has("--seed")) config.seed = args.unsigned_integer("--seed");
+    if (args.has("--n-grains"))
+      config.n_grains = static_cast<int>(args.integer("--n-grains", 2, 1000000));
     validate(config, "command line");
     const std::string out = args.required("--out");
+    femdem::cli::check_output_file(out);
+    const femdem::cli::OutputLock lock = femdem::cli::lock_file(out);
     PreparationReport report;
     const RevState state = prepare_rev(config, &report);
     save_rev(out, state, to_yaml(config));

@@ -2,7 +2,9 @@
 // F path from YAML), writing a CSV time series and the final REV state.
 #include <yaml-cpp/yaml.h>
 
+#include <cerrno>
 #include <chrono>
+#include <cstring>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -11,6 +13,7 @@
 #include <memory>
 
 #include "cli.hpp"
+#include "output_guard.hpp"
 #include "femdem/dem/error.hpp"
 #include "femdem/dem/load_path.hpp"
 #include "femdem/dem/measures.hpp"
@@ -52,10 +55,15 @@ class CsvWriter {
                   (unsigned long long)rev.state().steps, wall);
     out_ << line;
   }
+  // Complete on disk under the temporary name (nothing replaced yet).
   void close() {
     out_.close();
+    if (!out_) throw DemError(temporary_ + ": write failed");
+  }
+  // Replaces path by the complete file: the last step, once every other output is in place.
+  void commit() {
     if (std::rename(temporary_.c_str(), path_.c_str()) != 0)
-      throw DemError(path_ + ": cannot rename into place");
+      throw DemError(path_ + ": cannot rename into place: " + std::strerror(errno));
     closed_ = true;
   }
   // A run that fails leaves neither a half-written CSV nor its temporary file.
@@ -122,7 +130,10 @@ int main(int argc, char** argv) {
       "-sigma2\n"
       "  FILE.yaml: piecewise-linear deformation gradient, key F: [[F11,F12,F21,F22], ...]\n"
       "The rate is the inertial number I (REV units: strain rate = I); --strain is the axial\n"
-      "strain (biaxial, isotropic) or the shear strain gamma (shear).");
+      "strain (biaxial, isotropic) or the shear strain gamma (shear).\n"
+      "Both outputs are checked writable before the run, written beside existing files and\n"
+      "renamed over them once the run has its results (--out first, then --csv); each is locked\n"
+      "(FILE.lock) while the run lasts: a second run onto it stops at once, exit 1.");
   args.option("--rev", "rev.h5", "prepared REV state (dem-pack)");
   args.option("--path", "name|file.yaml", "loading path", "biaxial");
   args.option("--strain", "x", "final strain of the path", "0.1");
@@ -139,6 +150,17 @@ int main(int argc, char** argv) {
   // Progress on stderr: the strain reached, elapsed time and time left (progress.hpp).
   femdem::cli::Progress progress("dem-run", args.log_level());
   try {
+    // Every output checked and locked before any work: a run that cannot write its results
+    // stops here, having replaced nothing.
+    std::vector<femdem::cli::OutputLock> locks;
+    for (const char* option : {"--out", "--csv"})
+      if (args.has(option)) femdem::cli::check_output_file(args.get(option));
+    if (args.has("--out") && args.has("--csv") &&
+        std::filesystem::weakly_canonical(args.get("--out")) ==
+            std::filesystem::weakly_canonical(args.get("--csv")))
+      args.usage_error("--out and --csv name the same file");
+    for (const char* option : {"--out", "--csv"})
+      if (args.has(option)) locks.push_back(femdem::cli::lock_file(args.get(option)));
     RevState initial = load_rev(args.required("--rev"));
     const double dt_scale = args.number("--time-step-scale");
     if (!(dt_scale > 0.0 && dt_scale <= 2.0))
@@ -207,6 +229,7 @@ int main(int argc, char** argv) {
     progress.finish();
     if (csv) csv->close();
     if (args.has("--out")) save_rev(args.get("--out"), rev.state());
+    if (csv) csv->commit();
     std::printf("dem_steps=%llu\nwall_s=%.3f\nus_per_step=%.3f\n",
                 (unsigned long long)rev.state().steps, wall(),
                 1e6 * wall() / std::max<double>(1.0, double(rev.state().steps)));

@@ -13,6 +13,7 @@
 
 #include "allocator.hpp"
 #include "cli.hpp"
+#include "output_guard.hpp"
 #include "femdem/couple/biaxial.hpp"
 #include "femdem_default_scene.inc"  // kDefaultScene, kDefaultSceneName (cmake/)
 #ifdef FEMDEM_WITH_MPI
@@ -66,7 +67,8 @@ int main(int argc, char** argv) {
   }
   femdem::cli::Arguments args(
       "femdem run",
-      "Biaxial compression (SPEC.md §6) of a rectangle of Q8 elements whose Gauss points are DEM\n"
+      "Biaxial compression (docs/couple.md) of a rectangle of Q8 elements whose Gauss points are "
+      "DEM\n"
       "REVs. Writes OUT/history.csv (increment, eps11, q_over_s2, epsv, newton_iterations, "
       "wall_s:\n"
       "compression positive), OUT/gauss.csv (Cauchy stress per Gauss point and increment, "
@@ -74,7 +76,11 @@ int main(int argc, char** argv) {
       "units, tension positive; principal stresses s1, s2 compression positive) and OUT/rev.h5.\n"
       "Without --scene: the embedded quick paper case (workflows/paper-biaxial/quick.yaml).\n"
       "Progress (increment, Newton iteration, residual, time left) goes to stderr; the summary\n"
-      "(increments=, peak_q_over_s2=, ...) to stdout.");
+      "(increments=, peak_q_over_s2=, ...) to stdout.\n"
+      "A folder holding the results of an earlier run is kept unless --overwrite is given (or\n"
+      "--resume continues it); the folder is locked (OUT/.lock) while the run lasts: a second\n"
+      "run into it stops at once with 'OUT: in use by another run (pid N)', exit 1.\n"
+      "SIGTERM/SIGINT: a checkpoint of the last converged increment, exit 128 + signal.");
   args.option("--scene", "scene.yaml", "scene file (keys in docs/couple.md) [default: embedded]");
   args.option("--out", "dir", "output folder", "run");
   args.option("--resume", "dir",
@@ -84,6 +90,9 @@ int main(int argc, char** argv) {
               "write a checkpoint every N increments (0: only on SIGTERM/SIGINT and on "
               "divergence) to OUT/checkpoints/",
               "1");
+  args.flag("--overwrite",
+            "replace the results of an earlier run in --out (refused without it; the earlier "
+            "files stay until the new run writes its own)");
   args.flag("--scene-changed",
             "with --resume: accept a scene that differs from the checkpoint's (e.g. other Newton "
             "or relaxation settings after a divergence; the numbers then differ from an "
@@ -137,16 +146,41 @@ int main(int argc, char** argv) {
     // A restart: the scene of the checkpoint, which must not have changed since.
     std::optional<femdem::couple::Checkpoint> resume;
     std::filesystem::path out_dir = args.get("--out");
+    if (args.has("--resume") && args.has_flag("--overwrite"))
+      args.usage_error("--resume continues a run, --overwrite starts one afresh: use one");
+    if (args.has("--resume")) out_dir = args.get("--resume");
+    // The folder is checked and locked before anything is read or written in it (one rank
+    // writes under MPI: it alone locks).
+    femdem::cli::OutputLock lock;
+    bool writes_outputs = true;
+#ifdef FEMDEM_WITH_MPI
+    writes_outputs = mpi.rank == 0;
+#endif
+    const std::vector<std::string> results = {"history.csv",   "gauss.csv",      "timing.csv",
+                                              "rev.h5",        "fields",         "checkpoints",
+                                              "diagnosis.txt", "rev-in-band.h5", "rev-outside.h5"};
+    if (args.has("--resume") && !std::filesystem::is_directory(out_dir))
+      throw std::runtime_error(out_dir.string() + ": no such folder to resume; start with: " +
+                               "femdem run --scene S --out " + out_dir.string());
+    if (writes_outputs) {
+      const bool keep = args.has("--resume") || args.has_flag("--overwrite");
+      femdem::cli::check_output_folder(out_dir, results, keep);
+      lock = femdem::cli::lock_folder(out_dir);
+      femdem::cli::check_output_folder(out_dir, results, keep);  // not filled meanwhile
+    }
     if (args.has("--resume")) {
-      out_dir = args.get("--resume");
       if (femdem::couple::run_complete(out_dir)) {
         progress.info(out_dir.string() + ": the run is complete, nothing to resume");
         return 0;
       }
       resume = femdem::couple::read_latest_checkpoint(out_dir);
       if (!resume)
-        throw std::runtime_error(out_dir.string() +
-                                 ": no checkpoint (checkpoints/manifest.txt) to resume from");
+        throw std::runtime_error(
+            out_dir.string() +
+            ": no checkpoint (checkpoints/manifest.txt) to resume from (the run stopped before "
+            "its first checkpoint); start afresh with: femdem run " +
+            (args.has("--scene") ? "--scene " + args.get("--scene") : std::string("--scene S")) +
+            " --out " + out_dir.string() + " --overwrite");
       const std::string scene_path = args.has("--scene")
                                          ? std::filesystem::absolute(args.get("--scene")).string()
                                          : resume->scene_path;
@@ -173,9 +207,7 @@ int main(int argc, char** argv) {
     femdem::couple::RunControl control;
     control.checkpoints = true;
     {
-      const long long every = args.integer("--checkpoint-every");
-      if (every < 0 || every > 1000000)
-        args.usage_error("--checkpoint-every must be in 0..1000000");
+      const long long every = args.integer("--checkpoint-every", 0, 1000000);
       control.checkpoint_every = static_cast<int>(every);
     }
     control.scene_path =
@@ -184,16 +216,14 @@ int main(int argc, char** argv) {
     control.resume = std::move(resume);
     if (!default_scene.empty()) std::filesystem::remove(default_scene);
     if (args.has("--threads")) {
-      const long long t = args.integer("--threads");
-      if (t < 0 || t > 1024) args.usage_error("--threads must be in 0..1024");
+      const long long t = args.integer("--threads", 0, 1024);
       scene.threads = static_cast<int>(t);
     }
     std::optional<femdem::couple::FileExchangeOptions> files;
     if (args.has("--exchange")) {
       files.emplace();
       files->directory = args.get("--exchange");
-      const long long parts = args.integer("--parts");
-      if (parts < 1 || parts > 100000) args.usage_error("--parts must be in 1..100000");
+      const long long parts = args.integer("--parts", 1, 100000);
       files->parts = static_cast<int>(parts);
       if (args.has("--launch") && args.has("--servers"))
         args.usage_error("--launch and --servers are alternatives: use one");

@@ -37,8 +37,7 @@ int main(int argc, char** argv) {
   if (std::sscanf(args.get("--part").c_str(), "%d/%d%c", &part, &parts, &tail) != 2 || parts < 1 ||
       part < 0 || part >= parts)
     args.usage_error("--part expects I/K with 0 <= I < K, got '" + args.get("--part") + "'");
-  const long long threads = args.integer("--threads");
-  if (threads < 0 || threads > 1024) args.usage_error("--threads must be in 0..1024");
+  const long long threads = args.integer("--threads", 0, 1024);
   if (args.has("--serve") == args.has("--request"))
     args.usage_error("give either --request FILE or --serve EXCHANGE");
   try {

@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "cli.hpp"
+#include "output_guard.hpp"
 #include "femdem/dem/error.hpp"
 #include "femdem/dem/load_path.hpp"
 #include "femdem/dem/rev.hpp"
@@ -220,16 +221,24 @@ int main(int argc, char** argv) {
       "OUT/rev.h5 (blocks grains: points with radius; contacts: lines with normal_force and\n"
       "cemented; cell: the periodic cell outline). Frames: the REV files given with --rev (in\n"
       "order; time = the REV's time), or, with --strain, a biaxial run of the first one with a\n"
-      "frame every --every of axial strain (REV units, docs/formats.md).");
+      "frame every --every of axial strain (REV units, docs/formats.md).\n"
+      "A folder holding rev.xdmf / rev.h5 is kept unless --overwrite is given; it is locked\n"
+      "(OUT/.lock) while the run lasts.");
   args.option("--rev", "rev.h5[,rev2.h5,...]", "REV state file(s), comma-separated (required)");
   args.option("--out", "folder", "output folder", "rev-paraview");
   args.option("--strain", "x", "run the biaxial path of the first REV to this axial strain");
   args.option("--every", "x", "axial strain between frames of the run", "0.005");
   args.option("--inertial-number", "I", "loading rate of the run", "1e-3");
+  args.flag("--overwrite", "replace the rev.xdmf / rev.h5 of an earlier run in --out");
   args.logging_options();
   args.parse(argc, argv);
   femdem::cli::Progress progress("rev-paraview", args.log_level());
   try {
+    const std::string out = args.get("--out");
+    const std::vector<std::string> results = {"rev.xdmf", "rev.h5"};
+    femdem::cli::check_output_folder(out, results, args.has_flag("--overwrite"));
+    const femdem::cli::OutputLock lock = femdem::cli::lock_folder(out);
+    femdem::cli::check_output_folder(out, results, args.has_flag("--overwrite"));
     std::vector<std::string> files;
     std::stringstream list(args.required("--rev"));
     for (std::string item; std::getline(list, item, ',');)
