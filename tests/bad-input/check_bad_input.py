@@ -741,19 +741,20 @@ def main():
         elif case.fmt == "femdem run scene":
             bad = os.path.join(folder, "scene.yaml")
             case.make(bad)
-            argv = [tool["femdem"], "run", "--scene", bad, "--out", out, "--quiet"]
+            # (--overwrite: the sentinels stand for earlier results, which a bad scene must spare)
+            argv = [tool["femdem"], "run", "--scene", bad, "--out", out, "--quiet", "--overwrite"]
             guarded = ["history.csv", "gauss.csv", "rev.h5"]
         elif case.fmt == "fem-run scene":
             bad = os.path.join(folder, "scene.yaml")
             case.make(bad)
-            argv = [tool["fem-run"], "--scene", bad, "--out", out, "--quiet"]
+            argv = [tool["fem-run"], "--scene", bad, "--out", out, "--quiet", "--overwrite"]
             guarded = ["results.h5", "results.xdmf", "history.csv"]
         elif case.fmt.startswith("gmsh mesh"):
             bad = os.path.join(folder, getattr(case, "mesh_name", "mesh.msh"))
             case.make(bad)
             scene = os.path.join(folder, "scene.yaml")
             write_bytes(scene, mesh_scene(os.path.basename(bad)).encode())
-            argv = [tool["fem-run"], "--scene", scene, "--out", out, "--quiet"]
+            argv = [tool["fem-run"], "--scene", scene, "--out", out, "--quiet", "--overwrite"]
             guarded = ["results.h5", "results.xdmf", "history.csv"]
         elif case.fmt.startswith("REV state"):
             bad = os.path.join(folder, "in.h5")
@@ -767,7 +768,7 @@ def main():
                 argv = [tool["dem-export"], "--rev", bad, "--lammps", os.path.join(out, "rev.data")]
                 guarded = ["rev.data"]
             else:
-                argv = [tool["rev-paraview"], "--rev", bad, "--out", out, "--quiet"]
+                argv = [tool["rev-paraview"], "--rev", bad, "--out", out, "--quiet", "--overwrite"]
                 guarded = ["rev.h5", "rev.xdmf"]
         else:  # exchange request: the folder holds the request and the initial REV state
             domain = os.path.join(folder, "domain")

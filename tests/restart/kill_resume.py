@@ -152,7 +152,7 @@ def scenario_kill(reference, rng):
     for attempt in range(16):
         manifest = os.path.join(run, "checkpoints", "manifest.txt")
         args = (resume_args(run, threads) if os.path.exists(manifest)
-                else ["--scene", SCENE, "--out", run, "--threads", str(threads)])
+                else ["--scene", SCENE, "--out", run, "--threads", str(threads), "--overwrite"])
         # A fraction of the time the increments still to run took in the reference: the resumed
         # run needs at least that (plus its start-up), so it is killed before it ends however
         # fast the machine is (a fixed fraction of T let a run resumed late finish first).

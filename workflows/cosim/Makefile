@@ -35,6 +35,7 @@ quick: $(OUT)/done
 # (the scene or the tools changed).
 $(OUT)/done: $(SCENE) $(BIN)/femdem $(BIN)/femdem-rev parts.mk
 	@mkdir -p $(OUT)
+	resume=--overwrite; \
 	if grep -qs '^complete = false' $(OUT)/checkpoints/manifest.txt; then \
 	  echo "resuming $(OUT) from its latest checkpoint"; resume="--resume $(OUT)"; fi; \
 	$(BIN)/femdem run --scene $(SCENE) --out $(OUT) $$resume --exchange $(OUT)/exchange \
@@ -43,7 +44,7 @@ $(OUT)/done: $(SCENE) $(BIN)/femdem $(BIN)/femdem-rev parts.mk
 	@touch $@
 
 $(OUT)/in-process/history.csv: $(SCENE) $(BIN)/femdem
-	$(BIN)/femdem run --scene $(SCENE) --out $(OUT)/in-process > $(OUT)/in-process.log
+	$(BIN)/femdem run --scene $(SCENE) --out $(OUT)/in-process --overwrite > $(OUT)/in-process.log
 
 # Identical numbers (all columns but the wall-clock time).
 check: $(OUT)/done $(OUT)/in-process/history.csv

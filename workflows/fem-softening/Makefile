@@ -19,7 +19,7 @@ all: figures
 runs: $(foreach m,$(MESHES),$(OUT)/$(m)/history.csv)
 
 $(OUT)/%/history.csv: biaxial_%.yaml $(FEM_RUN)
-	$(FEM_RUN) --scene $< --out $(OUT)/$* --quiet
+	$(FEM_RUN) --scene $< --out $(OUT)/$* --quiet --overwrite
 
 figures: runs
 	MPLBACKEND=Agg $(PYTHON) plot_softening.py --runs $(foreach m,$(MESHES),$(OUT)/$(m)) \

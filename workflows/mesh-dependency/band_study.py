@@ -157,7 +157,7 @@ def run_femdem(a):
     t0 = time.monotonic()
     with open(os.path.join(out, "femdem.log"), "w") as log:
         r = subprocess.run([a.femdem, "run", "--scene", scene, "--out", out, "--threads",
-                            str(a.threads)], stdout=log, stderr=subprocess.STDOUT)
+                            str(a.threads), "--overwrite"], stdout=log, stderr=subprocess.STDOUT)
     wall = time.monotonic() - t0
     if r.returncode != 0:
         sys.exit(f"band_study.py: {a.femdem} run failed on {scene} (exit {r.returncode}; "

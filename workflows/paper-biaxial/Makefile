@@ -21,7 +21,7 @@ paper: out-paper/fig5.png out-paper/fig2-in-band.png out-paper/fig6.png
 
 .PRECIOUS: out-%/history.csv out-%/rev-biaxial.csv
 out-%/history.csv: %.yaml $(FEMDEM)
-	$(FEMDEM) run --scene $< --out out-$* --threads $(THREADS)
+	$(FEMDEM) run --scene $< --out out-$* --threads $(THREADS) --overwrite
 
 # The single REV (the one every Gauss point starts from) under the stand-alone biaxial path, at
 # the scene's loading time step (law.time_step_scale, 1 where the scene has none).

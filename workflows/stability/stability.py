@@ -112,8 +112,10 @@ def run_scene(bin_dir, out, case):
     with open(path, "w") as f:
         json.dump(scene, f, indent=1)
     run_dir = os.path.join(folder, "run")
-    cmd = ([f"{bin_dir}/fem-run", "--scene", path, "--out", run_dir, "--quiet"] if case["kind"] == "fem"
-           else [f"{bin_dir}/femdem", "run", "--scene", path, "--out", run_dir, "--threads", "1"])
+    cmd = ([f"{bin_dir}/fem-run", "--scene", path, "--out", run_dir, "--quiet", "--overwrite"]
+           if case["kind"] == "fem"
+           else [f"{bin_dir}/femdem", "run", "--scene", path, "--out", run_dir, "--threads", "1",
+                 "--overwrite"])
     start = time.perf_counter()
     p = subprocess.run(cmd, capture_output=True, text=True)
     result = dict(returncode=p.returncode, stderr=p.stderr,

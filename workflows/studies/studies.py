@@ -205,9 +205,10 @@ def run_scene(bin_dir, out, study, value, timeout):
     with open(scene_path, "w") as f:
         json.dump(scene, f, indent=1)  # JSON is YAML
     run_dir = os.path.join(folder, "run")
-    cmd = ([f"{bin_dir}/femdem", "run", "--scene", scene_path, "--out", run_dir, "--threads", "1"]
+    cmd = ([f"{bin_dir}/femdem", "run", "--scene", scene_path, "--out", run_dir, "--threads", "1",
+            "--overwrite"]
            if kind == "femdem" else [f"{bin_dir}/fem-run", "--scene", scene_path, "--out", run_dir,
-                                      "--quiet"])
+                                      "--quiet", "--overwrite"])
     p = timed_run(cmd, timeout)
     if p is None:
         return dict(status="failed", message=f"timed out after {timeout:g} s", wall_s=timeout, cpu_s=timeout)
