@@ -25,6 +25,8 @@ class Arguments {
     options_.push_back({name, value_name, help, default_value});
     if (!default_value.empty()) values_[name] = default_value;
   }
+  /// Replaces the help's last line (the exit codes), for tools with more of them.
+  void exit_codes(std::string line) { exit_codes_ = std::move(line); }
   void flag(const std::string& name, const std::string& help) {
     options_.push_back({name, "", help, ""});
   }
@@ -122,7 +124,8 @@ class Arguments {
       out << "\n";
     }
     out << "  --help                      print this help and exit\n"
-        << "\nexit codes: 0 success, 1 runtime failure (message on stderr), 2 usage error\n";
+        << "\n"
+        << exit_codes_ << "\n";
   }
 
  private:
@@ -152,6 +155,8 @@ class Arguments {
     return nullptr;
   }
   std::string program_, summary_;
+  std::string exit_codes_ =
+      "exit codes: 0 success, 1 runtime failure (message on stderr), 2 usage error";
   std::vector<Option> options_;
   std::map<std::string, std::string> values_;
   std::map<std::string, bool> flags_;

@@ -105,6 +105,9 @@ int main(int argc, char** argv) {
               "docs/restart.md)");
   args.option("--checkpoint-every", "N",
               "write OUT/checkpoint.txt every N increments (0: only on SIGTERM/SIGINT)", "10");
+  args.exit_codes(
+      "exit codes: 0 success, 1 runtime failure (message on stderr), 2 usage error, 128 + signal "
+      "when stopped by SIGTERM/SIGINT (a checkpoint written: --resume continues)");
   args.logging_options();
   args.parse(argc, argv);
   femdem::cli::Progress progress("fem-run", args.log_level());

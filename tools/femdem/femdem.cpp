@@ -113,6 +113,9 @@ int main(int argc, char** argv) {
               "alternative to --launch, docs/cosim.md)");
   args.option("--wait-s", "seconds", "co-simulation: how long to wait for the responses", "86400");
   args.flag("--print-default-scene", "print the embedded default scene and exit");
+  args.exit_codes(
+      "exit codes: 0 success, 1 runtime failure (message on stderr), 2 usage error, 128 + signal "
+      "when stopped by SIGTERM/SIGINT (a checkpoint written: --resume continues)");
   args.logging_options();
   args.parse(argc - 1, argv + 1);
   if (args.has_flag("--print-default-scene")) {
