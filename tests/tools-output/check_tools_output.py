@@ -203,6 +203,9 @@ def case_integers():
     expect(r, 2, "'--checkpoint-every' expects an integer in 0..1000000", "fem-run --checkpoint-every -1")
     r = run([tool("femdem-rev"), "--request", "x.h5", "--threads", "4294967297"])
     expect(r, 2, "'--threads' expects an integer in 0..1024", "femdem-rev --threads 2^32+1")
+    for value in ["4294967297/4294967298", "-1/2", "0/1e3"]:
+        r = run([tool("femdem-rev"), "--request", "x.h5", "--part", value])
+        expect(r, 2, "--part expects I/K with 0 <= I < K <= 100000", f"femdem-rev --part {value}")
 
 
 def case_resume_msgs():

@@ -32,11 +32,21 @@ int main(int argc, char** argv) {
   args.option("--part", "I/K", "which part (0-based I) of K; K must match the request", "0/1");
   args.option("--threads", "N", "threads for this part's points (0: all cores)", "1");
   args.parse(argc, argv);
+  // I/K in decimal digits, range-checked like every integer option (sscanf's %d overflows).
   int part = 0, parts = 1;
-  char tail = 0;
-  if (std::sscanf(args.get("--part").c_str(), "%d/%d%c", &part, &parts, &tail) != 2 || parts < 1 ||
-      part < 0 || part >= parts)
-    args.usage_error("--part expects I/K with 0 <= I < K, got '" + args.get("--part") + "'");
+  {
+    const std::string text = args.get("--part");
+    const auto slash = text.find('/');
+    auto digits = [](const std::string& d, int& value) {
+      if (d.empty() || d.size() > 6 || d.find_first_not_of("0123456789") != std::string::npos)
+        return false;
+      value = std::stoi(d);
+      return true;
+    };
+    if (slash == std::string::npos || !digits(text.substr(0, slash), part) ||
+        !digits(text.substr(slash + 1), parts) || parts < 1 || parts > 100000 || part >= parts)
+      args.usage_error("--part expects I/K with 0 <= I < K <= 100000, got '" + text + "'");
+  }
   const long long threads = args.integer("--threads", 0, 1024);
   if (args.has("--serve") == args.has("--request"))
     args.usage_error("give either --request FILE or --serve EXCHANGE");
