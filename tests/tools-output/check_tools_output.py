@@ -6,8 +6,9 @@ usage: check_tools_output.py BIN_DIR WORK_DIR CASE
 Each CASE prints 'PASS: CASE' and exits 0, or prints what failed and exits 1:
   refuse        a folder holding earlier results is refused without --overwrite (fem-run,
                 femdem run with sigma2: 1e308, rev-paraview): exit 1, every file byte-identical
-  lock          a folder (OUT/.lock) or file (FILE.lock) locked by another process: exit 1,
-                'in use by another run (pid N)', nothing written
+  lock          a folder (OUT/.lock) or file (FILE.lock) locked by another process, and two
+                fem-run at once (the first paused by a test hook): exit 1, 'in use by another
+                run (pid N)', nothing written, the first run's results undisturbed
   bad_out       fem-run --out /proc/x and --out an existing file; dem-run --out /proc/x.h5
                 --csv run.csv: exit 1, a message, the existing files unchanged
   integers      --seed -1, 2^64, 1e23, 0x10, --n-grains 1e9, --threads 1e3 ...: exit 2
@@ -19,8 +20,10 @@ import fcntl
 import hashlib
 import os
 import shutil
+import signal
 import subprocess
 import sys
+import time
 
 BIN, WORK = (os.path.abspath(a) for a in sys.argv[1:3])
 CASE = sys.argv[3]
@@ -139,6 +142,38 @@ def case_lock():
     r = run([tool("fem-run"), "--scene", BLOCK, "--out", out, "--quiet"])
     check(r.returncode == 0, f"fem-run after the lock was released: {r.stderr}")
     check(not os.path.exists(os.path.join(out, ".lock")), "fem-run left its .lock behind")
+
+    # Two real runs: the first paused (SIGSTOP, test hook) after increment 3 holds the lock; the
+    # second is refused, naming it; the first then ends with the results of an undisturbed run.
+    reference = fresh("undisturbed")
+    r = run([tool("fem-run"), "--scene", SOFTENING, "--out", reference, "--quiet"])
+    check(r.returncode == 0, f"the undisturbed run: {r.stderr}")
+    out = fresh("two-runs")
+    env = dict(os.environ, FEMDEM_TEST_SIGNAL_AFTER="3:STOP")
+    first = subprocess.Popen([tool("fem-run"), "--scene", SOFTENING, "--out", out, "--quiet"],
+                             stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True, env=env)
+    try:
+        paused = False
+        for _ in range(600):  # the first run stops itself once increment 3 is written
+            with open(f"/proc/{first.pid}/stat") as f:
+                if f.read().rsplit(")", 1)[1].split()[0] == "T":
+                    paused = True
+                    break
+            time.sleep(0.01)
+        check(paused, "the first run did not pause after increment 3")
+        before = digest(out)
+        for second in ([tool("fem-run"), "--scene", SOFTENING, "--out", out, "--quiet", "--overwrite"],
+                       [tool("fem-run"), "--resume", out]):
+            r = run(second)
+            expect(r, 1, f"{out}: in use by another run (pid {first.pid})", " ".join(second[1:3]))
+        check(digest(out) == before, "the refused second run changed the first one's folder")
+    finally:
+        first.send_signal(signal.SIGCONT)
+        _, err = first.communicate(timeout=60)
+    check(first.returncode == 0, f"the first run, continued: exit {first.returncode}: {err}")
+    for name in ("history.csv", "results.xdmf"):
+        with open(os.path.join(out, name), "rb") as a, open(os.path.join(reference, name), "rb") as b:
+            check(a.read() == b.read(), f"two runs: the first run's {name} differs")
 
     folder = fresh("pack")
     os.makedirs(folder)

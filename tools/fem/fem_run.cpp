@@ -3,6 +3,7 @@
 #include <csignal>
 #include <cstdlib>
 #include <cstring>
+#include <string>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -30,13 +31,15 @@ struct Stopped {
   int increment;
 };
 
-// Test hook (tests/tools-output): FEMDEM_TEST_SIGNAL_AFTER="N:TERM" or "N:KILL" sends this
-// process that signal once increment N is written: a deterministic moment to stop or die.
+// Test hook (tests/tools-output): FEMDEM_TEST_SIGNAL_AFTER="N:TERM", "N:KILL" or "N:STOP" sends
+// this process that signal once increment N is written: a deterministic moment to stop, die or
+// pause (a second run then meets the first one's lock).
 void maybe_signal(int increment) {
   const char* hook = std::getenv("FEMDEM_TEST_SIGNAL_AFTER");
   if (!hook || std::atoi(hook) != increment) return;
   const char* colon = std::strchr(hook, ':');
-  std::raise(colon && std::strcmp(colon + 1, "KILL") == 0 ? SIGKILL : SIGTERM);
+  const std::string what = colon ? colon + 1 : "TERM";
+  std::raise(what == "KILL" ? SIGKILL : what == "STOP" ? SIGSTOP : SIGTERM);
 }
 
 // What a fem-run folder holds (refused without --overwrite).
