@@ -12,7 +12,8 @@ Each CASE prints 'PASS: CASE' and exits 0, or prints what failed and exits 1:
   bad_out       fem-run --out /proc/x and --out an existing file; dem-run --out /proc/x.h5
                 --csv run.csv: exit 1, a message, the existing files unchanged
   integers      --seed -1, 2^64, 1e23, 0x10, --n-grains 1e9, --threads 1e3 ...: exit 2
-  resume_msgs   --resume without a checkpoint (femdem run, fem-run) says how to start afresh
+  resume_msgs   --resume without a checkpoint (femdem run, fem-run) says how to start afresh;
+                a truncated fem-run checkpoint is refused naming the file and the entry
   fem_resume    fem-run stopped by SIGTERM and killed by SIGKILL (test hook), resumed: the same
                 history.csv, results.xdmf and results.h5 datasets as an uninterrupted run
 """
@@ -260,6 +261,19 @@ def case_resume_msgs():
     r = run([tool("fem-run"), "--resume", out, "--scene", SOFTENING])
     expect(r, 1, f"start afresh with: fem-run --scene {SOFTENING} --out {out} --overwrite",
            "fem-run --resume after a kill before the first checkpoint")
+    # A truncated checkpoint: refused, naming the file and the entry.
+    cut = fresh("truncated")
+    r = run([tool("fem-run"), "--scene", SOFTENING, "--out", cut, "--quiet"],
+            env={"FEMDEM_TEST_SIGNAL_AFTER": "9:TERM"})
+    check(r.returncode == 143, f"SIGTERM hook: exit {r.returncode}")
+    checkpoint = os.path.join(cut, "checkpoint.txt")
+    with open(checkpoint, "rb") as f:
+        data = f.read()
+    with open(checkpoint, "wb") as f:
+        f.write(data[:len(data) // 2])
+    r = run([tool("fem-run"), "--resume", cut])
+    expect(r, 1, f"{checkpoint}: entry ", "fem-run --resume of a truncated checkpoint")
+    check("truncated or foreign checkpoint" in r.stderr, "truncated checkpoint: no cause given")
     r = run([tool("fem-run"), "--resume", out, "--overwrite"])
     expect(r, 2, "use one", "fem-run --resume with --overwrite")
     r = run([tool("fem-run"), "--scene", SOFTENING, "--out", out, "--quiet", "--overwrite"])
