@@ -24,9 +24,8 @@ set(_bad_input_plot "")
 if(FEMDEM_PLOT_PYTHON_OK)
   set(_bad_input_plot --with-plot)
 endif()
-add_test(NAME bad-input.all_formats
+femdem_expect_test(NAME bad-input.all_formats EXPECT " cases, 0 failed"
          COMMAND ${_bad_input_python} ${CMAKE_CURRENT_SOURCE_DIR}/check_bad_input.py
                  --bin $<TARGET_FILE_DIR:dem-pack> --work ${CMAKE_CURRENT_BINARY_DIR}/work
                  --timeout 30 ${_bad_input_plot})
-set_tests_properties(bad-input.all_formats PROPERTIES LABELS unit TIMEOUT 600
-                     PASS_REGULAR_EXPRESSION " cases, 0 failed")
+set_tests_properties(bad-input.all_formats PROPERTIES LABELS unit TIMEOUT 600)

@@ -9,40 +9,37 @@ set_tests_properties(cli.progress PROPERTIES LABELS unit)
 # A bad --log-level is a usage error (exit 2) that names the accepted levels.
 foreach(tool fem-run dem-run rev-paraview)
   if(TARGET ${tool})
-    add_test(NAME cli.log_level.${tool}
-             COMMAND sh -c "$<TARGET_FILE:${tool}> --log-level loud 2>&1; test $? -eq 2")
-    set_tests_properties(cli.log_level.${tool} PROPERTIES LABELS unit
-                         PASS_REGULAR_EXPRESSION "error, warn, info, debug")
+    femdem_expect_test(NAME cli.log_level.${tool} EXIT 2 EXPECT "error, warn, info, debug"
+                       COMMAND $<TARGET_FILE:${tool}> --log-level loud)
+    set_tests_properties(cli.log_level.${tool} PROPERTIES LABELS unit)
   endif()
 endforeach()
 if(TARGET femdem)
-  add_test(NAME cli.log_level.femdem
-           COMMAND sh -c "$<TARGET_FILE:femdem> run --log-level loud 2>&1; test $? -eq 2")
-  set_tests_properties(cli.log_level.femdem PROPERTIES LABELS unit
-                       PASS_REGULAR_EXPRESSION "error, warn, info, debug")
-  # The embedded default scene is the quick paper case, byte for byte.
-  add_test(NAME cli.femdem_default_scene
-           COMMAND sh -c "$<TARGET_FILE:femdem> run --print-default-scene | diff - \
+  femdem_expect_test(NAME cli.log_level.femdem EXIT 2 EXPECT "error, warn, info, debug"
+                     COMMAND $<TARGET_FILE:femdem> run --log-level loud)
+  set_tests_properties(cli.log_level.femdem PROPERTIES LABELS unit)
+  # The embedded default scene is the quick paper case, byte for byte (diff exits 1 otherwise).
+  femdem_expect_test(NAME cli.femdem_default_scene EXPECT "^same$"
+    COMMAND sh -c "$<TARGET_FILE:femdem> run --print-default-scene | diff - \
 ${PROJECT_SOURCE_DIR}/workflows/paper-biaxial/quick.yaml && echo same")
-  set_tests_properties(cli.femdem_default_scene PROPERTIES LABELS unit
-                       PASS_REGULAR_EXPRESSION "^same")
-  # Without --scene, `femdem run` starts that scene (stopped after 8 s: the full run is the
-  # workflow/paper-biaxial-quick test).
-  add_test(NAME cli.femdem_no_scene
-           COMMAND sh -c "timeout 8 $<TARGET_FILE:femdem> run --out ${CMAKE_CURRENT_BINARY_DIR}/default-run \
---threads 1 --log-level info 2>&1; true")
-  set_tests_properties(cli.femdem_no_scene PROPERTIES LABELS unit TIMEOUT 60
-    PASS_REGULAR_EXPRESSION "running the embedded default scene.*REV: prepared 80 grains")
+  set_tests_properties(cli.femdem_default_scene PROPERTIES LABELS unit)
+  # Without --scene, `femdem run` starts that scene, stopped after 8 s by timeout (exit 124: it
+  # was still running; the full run is the workflow/paper-biaxial-quick test).
+  femdem_expect_test(NAME cli.femdem_no_scene EXIT 124
+    EXPECT "running the embedded default scene[\\s\\S]*REV: prepared 80 grains"
+    COMMAND sh -c "rm -rf ${CMAKE_CURRENT_BINARY_DIR}/default-run && exec timeout 8 \
+$<TARGET_FILE:femdem> run --out ${CMAKE_CURRENT_BINARY_DIR}/default-run --threads 1 --log-level info")
+  set_tests_properties(cli.femdem_no_scene PROPERTIES LABELS unit TIMEOUT 60)
 endif()
 # fem-run --quiet prints nothing on success; the default prints an increment line per increment
 # with the time left.
 if(TARGET fem-run)
   set(block ${PROJECT_SOURCE_DIR}/examples/fem/block_compression.yaml)
-  add_test(NAME cli.fem_run_quiet
-           COMMAND sh -c "$<TARGET_FILE:fem-run> --scene ${block} --out ${CMAKE_CURRENT_BINARY_DIR}/q --quiet 2>&1 | wc -c")
-  set_tests_properties(cli.fem_run_quiet PROPERTIES LABELS unit PASS_REGULAR_EXPRESSION "^0\n")
-  add_test(NAME cli.fem_run_progress
-           COMMAND sh -c "$<TARGET_FILE:fem-run> --scene ${block} --out ${CMAKE_CURRENT_BINARY_DIR}/p 2>&1 >/dev/null")
-  set_tests_properties(cli.fem_run_progress PROPERTIES LABELS unit
-    PASS_REGULAR_EXPRESSION "fem-run: increment 1  t = 0.2  iterations [0-9]+  \\(elapsed [0-9]+s, left ~[0-9]+s\\)")
+  femdem_expect_test(NAME cli.fem_run_quiet REJECT "[\\s\\S]"
+    COMMAND $<TARGET_FILE:fem-run> --scene ${block} --out ${CMAKE_CURRENT_BINARY_DIR}/q --quiet)
+  set_tests_properties(cli.fem_run_quiet PROPERTIES LABELS unit)
+  femdem_expect_test(NAME cli.fem_run_progress
+    EXPECT "fem-run: increment 1  t = 0.2  iterations [0-9]+  \\(elapsed [0-9]+s, left ~[0-9]+s\\)"
+    COMMAND sh -c "$<TARGET_FILE:fem-run> --scene ${block} --out ${CMAKE_CURRENT_BINARY_DIR}/p 2>&1 >/dev/null")
+  set_tests_properties(cli.fem_run_progress PROPERTIES LABELS unit)
 endif()

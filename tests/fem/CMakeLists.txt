@@ -32,7 +32,8 @@ foreach(scene block_compression cook_membrane lame_cylinder)
                    --out ${CMAKE_CURRENT_BINARY_DIR}/fem_run_${scene} --quiet)
   set_tests_properties(fem.fem_run_${scene} PROPERTIES LABELS fem)
 endforeach()
-add_test(NAME fem.fem_run_bad_scene
-         COMMAND fem-run --scene ${CMAKE_CURRENT_SOURCE_DIR}/data/bad_scene.yaml --out
-                 ${CMAKE_CURRENT_BINARY_DIR}/fem_run_bad --quiet)
-set_tests_properties(fem.fem_run_bad_scene PROPERTIES WILL_FAIL TRUE LABELS fem)
+# A refused scene: exit 1 (not a crash, which WILL_FAIL would pass) with the file and key named.
+femdem_expect_test(NAME fem.fem_run_bad_scene EXIT 1 EXPECT "bad_scene\\.yaml: key 'materials'"
+                   COMMAND $<TARGET_FILE:fem-run> --scene ${CMAKE_CURRENT_SOURCE_DIR}/data/bad_scene.yaml
+                           --out ${CMAKE_CURRENT_BINARY_DIR}/fem_run_bad --quiet)
+set_tests_properties(fem.fem_run_bad_scene PROPERTIES LABELS fem)

@@ -6,9 +6,7 @@ if(NOT FEMDEM_GIT OR NOT EXISTS ${PROJECT_SOURCE_DIR}/.git OR NOT FEMDEM_PLOT_PY
   message(STATUS "getting-started test skipped (needs git, a git checkout and the plot Python)")
   return()
 endif()
-add_test(NAME getting-started
+femdem_expect_test(NAME getting-started EXPECT "[0-9]+ blocks run, [0-9]+ skipped" REJECT "FAIL:"
          COMMAND ${FEMDEM_PLOT_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/follow_page.py
                  ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/work)
-set_tests_properties(getting-started PROPERTIES LABELS workflow TIMEOUT 1200 RUN_SERIAL TRUE
-                     FAIL_REGULAR_EXPRESSION "FAIL:"
-                     PASS_REGULAR_EXPRESSION "[0-9]+ blocks run, [0-9]+ skipped")
+set_tests_properties(getting-started PROPERTIES LABELS workflow TIMEOUT 1200 RUN_SERIAL TRUE)

@@ -17,28 +17,27 @@ add_test(NAME paraview.rev_files
                  --out ${work}/from-files --quiet)
 set_tests_properties(paraview.rev_files PROPERTIES FIXTURES_REQUIRED paraview_revs
                      FIXTURES_SETUP paraview_files LABELS unit)
-add_test(NAME paraview.rev_files_check
+femdem_expect_test(NAME paraview.rev_files_check EXPECT "PASS"
          COMMAND ${check} ${work}/from-files/rev.xdmf --rev-series ${work}/rev0.h5,${work}/rev1.h5)
 set_tests_properties(paraview.rev_files_check PROPERTIES FIXTURES_REQUIRED paraview_files
-                     LABELS unit PASS_REGULAR_EXPRESSION "PASS")
+                     LABELS unit)
 
-add_test(NAME paraview.rev_run
+femdem_expect_test(NAME paraview.rev_run EXPECT "frames=5"
          COMMAND $<TARGET_FILE:rev-paraview> --rev ${work}/rev0.h5 --strain 0.01 --every 0.0025
                  --out ${work}/from-run --quiet)
 set_tests_properties(paraview.rev_run PROPERTIES FIXTURES_REQUIRED paraview_revs
-                     FIXTURES_SETUP paraview_run LABELS unit PASS_REGULAR_EXPRESSION "frames=5")
-add_test(NAME paraview.rev_run_check COMMAND ${check} ${work}/from-run/rev.xdmf)
+                     FIXTURES_SETUP paraview_run LABELS unit)
+femdem_expect_test(NAME paraview.rev_run_check EXPECT "PASS" COMMAND ${check} ${work}/from-run/rev.xdmf)
 set_tests_properties(paraview.rev_run_check PROPERTIES FIXTURES_REQUIRED paraview_run
-                     LABELS unit PASS_REGULAR_EXPRESSION "PASS")
+                     LABELS unit)
 
 # A missing input: exit 1 and the file named.
-add_test(NAME paraview.missing_rev
-         COMMAND $<TARGET_FILE:rev-paraview> --rev ${work}/no-such.h5 --out ${work}/none)
-set_tests_properties(paraview.missing_rev PROPERTIES LABELS unit WILL_FAIL TRUE)
-add_test(NAME paraview.missing_rev_message
-         COMMAND $<TARGET_FILE:rev-paraview> --rev ${work}/no-such.h5 --out ${work}/none)
-set_tests_properties(paraview.missing_rev_message PROPERTIES LABELS unit
-                     PASS_REGULAR_EXPRESSION "no-such.h5")
+femdem_expect_test(NAME paraview.missing_rev EXIT 1
+                   COMMAND $<TARGET_FILE:rev-paraview> --rev ${work}/no-such.h5 --out ${work}/none)
+set_tests_properties(paraview.missing_rev PROPERTIES LABELS unit)
+femdem_expect_test(NAME paraview.missing_rev_message EXIT 1 EXPECT "no-such\\.h5"
+                   COMMAND $<TARGET_FILE:rev-paraview> --rev ${work}/no-such.h5 --out ${work}/none)
+set_tests_properties(paraview.missing_rev_message PROPERTIES LABELS unit)
 
 # libfem's FEM time series (fem-run on the block example): displacement, stress, strain
 # invariants and the law's Gauss-point fields as cell averages.
@@ -47,7 +46,7 @@ if(TARGET fem-run)
            COMMAND $<TARGET_FILE:fem-run> --scene ${PROJECT_SOURCE_DIR}/examples/fem/block_compression.yaml
                    --out ${work}/fem-block --quiet)
   set_tests_properties(paraview.fem_run PROPERTIES FIXTURES_SETUP paraview_fem LABELS unit)
-  add_test(NAME paraview.fem_run_check COMMAND ${check} ${work}/fem-block/results.xdmf)
+  femdem_expect_test(NAME paraview.fem_run_check EXPECT "PASS" COMMAND ${check} ${work}/fem-block/results.xdmf)
   set_tests_properties(paraview.fem_run_check PROPERTIES FIXTURES_REQUIRED paraview_fem
-                       LABELS unit PASS_REGULAR_EXPRESSION "PASS")
+                       LABELS unit)
 endif()

@@ -24,30 +24,28 @@ add_test(NAME plot.run
 set_tests_properties(plot.run PROPERTIES FIXTURES_REQUIRED plot_rev FIXTURES_SETUP plot_run
                      LABELS plot TIMEOUT 600)
 
-add_test(NAME plot.draw_reference
+femdem_expect_test(NAME plot.draw_reference EXPECT "PASS"
          COMMAND ${check} draw --tool ${draw} --rev ${work}/plot-rev.h5
                  --out ${work}/plot-forces-reference.png
                  --segments ${work}/plot-forces-reference.csv)
-set_tests_properties(plot.draw_reference PROPERTIES FIXTURES_REQUIRED plot_rev LABELS plot
-                     PASS_REGULAR_EXPRESSION "PASS")
+set_tests_properties(plot.draw_reference PROPERTIES FIXTURES_REQUIRED plot_rev LABELS plot)
 
-add_test(NAME plot.draw_final
+femdem_expect_test(NAME plot.draw_final EXPECT "PASS"
          COMMAND ${check} draw --tool ${draw} --rev ${work}/plot-final.h5
                  --out ${work}/plot-forces-final.png --segments ${work}/plot-forces-final.csv)
 set_tests_properties(plot.draw_final PROPERTIES FIXTURES_REQUIRED "plot_rev;plot_run"
-                     LABELS plot PASS_REGULAR_EXPRESSION "PASS")
+                     LABELS plot)
 
-add_test(NAME plot.biaxial
+femdem_expect_test(NAME plot.biaxial EXPECT "PASS"
          COMMAND ${check} biaxial --tool ${biaxial} --csv ${work}/plot-run.csv
                  --csv ${work}/plot-run.csv --out ${work}/plot-fig3.png
                  --micro ${work}/plot-micro.png)
-set_tests_properties(plot.biaxial PROPERTIES FIXTURES_REQUIRED "plot_rev;plot_run" LABELS plot
-                     PASS_REGULAR_EXPRESSION "PASS")
+set_tests_properties(plot.biaxial PROPERTIES FIXTURES_REQUIRED "plot_rev;plot_run" LABELS plot)
 
 foreach(tool dem-draw rev-plot-biaxial)
-  add_test(NAME plot.usage.${tool}
+  femdem_expect_test(NAME plot.usage.${tool} EXPECT "PASS"
            COMMAND ${check} usage --tool ${FEMDEM_PLOT_BIN_DIR}/${tool})
-  set_tests_properties(plot.usage.${tool} PROPERTIES LABELS plot PASS_REGULAR_EXPRESSION "PASS")
+  set_tests_properties(plot.usage.${tool} PROPERTIES LABELS plot)
 endforeach()
 
 # The docs' figure script, end to end on a small REV (one seed, short run).
@@ -60,12 +58,12 @@ add_test(NAME plot.make_rev_figures
                  ${work}/make-rev-figures)
 set_tests_properties(plot.make_rev_figures PROPERTIES FIXTURES_SETUP plot_figures LABELS plot
                      TIMEOUT 600)
-add_test(NAME plot.make_rev_figures_check
+femdem_expect_test(NAME plot.make_rev_figures_check EXPECT "PASS"
          COMMAND ${check} png ${work}/make-rev-figures/rev-fig2-reference.png
                  ${work}/make-rev-figures/rev-fig2-final.png
                  ${work}/make-rev-figures/rev-fig3.png ${work}/make-rev-figures/rev-micro.png)
 set_tests_properties(plot.make_rev_figures_check PROPERTIES FIXTURES_REQUIRED plot_figures
-                     LABELS plot PASS_REGULAR_EXPRESSION "PASS")
+                     LABELS plot)
 
 # FEM plots (fem-plot-map, plot-newton) and the generic error-against-run-time plot
 # (check_fem_plots.py). fem-plot-map reads ex2's homogeneous block (examples/).
@@ -73,24 +71,23 @@ set(check_fem ${FEMDEM_PLOT_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/check_fem_plots.
 if(TARGET fem-run)
   add_test(NAME plot.fem_map_run COMMAND ex2_fem_run ${work}/ex2-map)
   set_tests_properties(plot.fem_map_run PROPERTIES FIXTURES_SETUP plot_ex2 LABELS plot)
-  add_test(NAME plot.fem_map
+  femdem_expect_test(NAME plot.fem_map EXPECT "PASS"
            COMMAND ${check_fem} map --tool ${FEMDEM_PLOT_BIN_DIR}/fem-plot-map
                    --results ${work}/ex2-map/results.h5 --out ${work}/fem-map.png)
-  set_tests_properties(plot.fem_map PROPERTIES FIXTURES_REQUIRED plot_ex2 LABELS plot
-                       PASS_REGULAR_EXPRESSION "PASS")
-  add_test(NAME plot.newton
+  set_tests_properties(plot.fem_map PROPERTIES FIXTURES_REQUIRED plot_ex2 LABELS plot)
+  femdem_expect_test(NAME plot.newton EXPECT "PASS"
            COMMAND ${check_fem} newton --tool ${FEMDEM_PLOT_BIN_DIR}/plot-newton
                    --fem-run $<TARGET_FILE:fem-run>
                    --scene ${PROJECT_SOURCE_DIR}/examples/fem/block_compression.yaml
                    --work ${work}/newton)
-  set_tests_properties(plot.newton PROPERTIES LABELS plot PASS_REGULAR_EXPRESSION "PASS")
+  set_tests_properties(plot.newton PROPERTIES LABELS plot)
 endif()
-add_test(NAME plot.error_time
+femdem_expect_test(NAME plot.error_time EXPECT "PASS"
          COMMAND ${check_fem} error --tool ${FEMDEM_PLOT_BIN_DIR}/plot-error-time
                  --work ${work}/error-time)
-set_tests_properties(plot.error_time PROPERTIES LABELS plot PASS_REGULAR_EXPRESSION "PASS")
+set_tests_properties(plot.error_time PROPERTIES LABELS plot)
 foreach(tool fem-plot-map plot-newton plot-error-time)
-  add_test(NAME plot.usage.${tool}
+  femdem_expect_test(NAME plot.usage.${tool} EXPECT "PASS"
            COMMAND ${check} usage --tool ${FEMDEM_PLOT_BIN_DIR}/${tool})
-  set_tests_properties(plot.usage.${tool} PROPERTIES LABELS plot PASS_REGULAR_EXPRESSION "PASS")
+  set_tests_properties(plot.usage.${tool} PROPERTIES LABELS plot)
 endforeach()

@@ -5,17 +5,15 @@
 if(NOT FEMDEM_PLOT_PYTHON_OK OR NOT TARGET femdem)
   return()
 endif()
-add_test(NAME restart.kill_resume
+femdem_expect_test(NAME restart.kill_resume EXPECT "resumed to the uninterrupted run's numbers exactly"
   COMMAND ${FEMDEM_PLOT_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/kill_resume.py
           $<TARGET_FILE_DIR:femdem> ${CMAKE_CURRENT_SOURCE_DIR}/data/kill.yaml
           ${CMAKE_CURRENT_BINARY_DIR}/kill-resume)
 # workflow: it runs femdem and make end to end (not in the sanitizer pass).
-set_tests_properties(restart.kill_resume PROPERTIES TIMEOUT 900 LABELS "restart;workflow"
-  PASS_REGULAR_EXPRESSION "resumed to the uninterrupted run's numbers exactly")
+set_tests_properties(restart.kill_resume PROPERTIES TIMEOUT 900 LABELS "restart;workflow")
 
 # A forced Newton divergence: the step cutting, the diagnosis and the checkpoint it leaves.
-add_test(NAME restart.divergence_diagnosis
+femdem_expect_test(NAME restart.divergence_diagnosis EXPECT "resumed with fixed settings"
   COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/diverge_resume.sh $<TARGET_FILE:femdem>
           ${CMAKE_CURRENT_SOURCE_DIR}/data ${CMAKE_CURRENT_BINARY_DIR}/diverge)
-set_tests_properties(restart.divergence_diagnosis PROPERTIES TIMEOUT 300 LABELS "restart;unit"
-  PASS_REGULAR_EXPRESSION "resumed with fixed settings")
+set_tests_properties(restart.divergence_diagnosis PROPERTIES TIMEOUT 300 LABELS "restart;unit")

@@ -12,39 +12,40 @@ add_test(NAME second-gradient.bar COMMAND test_second_gradient "[bar]")
 set_tests_properties(second-gradient.bar PROPERTIES LABELS "physics" TIMEOUT 300)
 
 set(sg_data ${CMAKE_CURRENT_SOURCE_DIR}/data)
-add_test(NAME second-gradient.sg_run_help COMMAND sg-run --help)
-set_tests_properties(second-gradient.sg_run_help PROPERTIES LABELS "unit"
-  PASS_REGULAR_EXPRESSION "regularization")
+femdem_expect_test(NAME second-gradient.sg_run_help EXPECT "regularization"
+  COMMAND $<TARGET_FILE:sg-run> --help)
+set_tests_properties(second-gradient.sg_run_help PROPERTIES LABELS "unit")
 # A scene with a bad D is refused, naming the file and the key.
-add_test(NAME second-gradient.bad_D COMMAND sg-run --scene ${sg_data}/bad_D.yaml --out sg-bad)
-set_tests_properties(second-gradient.bad_D PROPERTIES LABELS "unit"
-  PASS_REGULAR_EXPRESSION "bad_D.yaml: key 'regularization.D': expected a number > 0")
+femdem_expect_test(NAME second-gradient.bad_D EXIT 1
+  EXPECT "bad_D\\.yaml: key 'regularization\\.D': expected a number > 0"
+  COMMAND $<TARGET_FILE:sg-run> --scene ${sg_data}/bad_D.yaml --out sg-bad)
+set_tests_properties(second-gradient.bad_D PROPERTIES LABELS "unit")
 # fem-run refuses a regularized scene instead of running the classical model.
-add_test(NAME second-gradient.fem_run_refuses
-  COMMAND fem-run --scene ${sg_data}/small_sg.yaml --out sg-fem-run-refused --quiet)
-set_tests_properties(second-gradient.fem_run_refuses PROPERTIES LABELS "unit"
-  PASS_REGULAR_EXPRESSION "is provided by libcouple")
-add_test(NAME second-gradient.sg_run_small
-  COMMAND sg-run --scene ${sg_data}/small_sg.yaml --out sg-small)
-set_tests_properties(second-gradient.sg_run_small PROPERTIES LABELS "unit"
-  PASS_REGULAR_EXPRESSION "sg-run: wrote")
+femdem_expect_test(NAME second-gradient.fem_run_refuses EXIT 1 EXPECT "is provided by libcouple"
+  COMMAND $<TARGET_FILE:fem-run> --scene ${sg_data}/small_sg.yaml --out sg-fem-run-refused --quiet)
+set_tests_properties(second-gradient.fem_run_refuses PROPERTIES LABELS "unit")
+femdem_expect_test(NAME second-gradient.sg_run_small EXPECT "sg-run: wrote"
+  COMMAND $<TARGET_FILE:sg-run> --scene ${sg_data}/small_sg.yaml --out sg-small)
+set_tests_properties(second-gradient.sg_run_small PROPERTIES LABELS "unit")
 
 find_program(FEMDEM_MAKE make REQUIRED)
 # The quick variants of workflows/mesh-dependency (classical) and workflows/regularization
 # (second gradient): 4x8 and 8x16 Q8 each, ~25 s on 2 cores, always rerun (make -B). They
 # write out-quick/ (git-ignored) in each workflow folder, as `make -C workflows/<name> quick`.
-add_test(NAME workflow/second-gradient-quick
+femdem_expect_test(NAME workflow/second-gradient-quick EXPECT "8x16,0.00625,[0-9.e-]+,[0-9.]+,[0-9.]+,[0-9.]+.*8x16,0.00625"
   COMMAND sh -c "${FEMDEM_MAKE} -B -C ${PROJECT_SOURCE_DIR}/workflows/mesh-dependency quick BUILD=${CMAKE_BINARY_DIR} && ${FEMDEM_MAKE} -B -C ${PROJECT_SOURCE_DIR}/workflows/regularization quick BUILD=${CMAKE_BINARY_DIR} && test -s ${PROJECT_SOURCE_DIR}/workflows/regularization/out-quick/band_width.png && cat ${PROJECT_SOURCE_DIR}/workflows/mesh-dependency/out-quick/bands.csv ${PROJECT_SOURCE_DIR}/workflows/regularization/out-quick/bands.csv")
 set_tests_properties(workflow/second-gradient-quick PROPERTIES LABELS "workflow" TIMEOUT 600
-  RUN_SERIAL TRUE PASS_REGULAR_EXPRESSION "8x16,0.00625,[0-9.e-]+,[0-9.]+,[0-9.]+,[0-9.]+.*8x16,0.00625")
+  RUN_SERIAL TRUE)
 
 # An unknown regularization type, and the scalar form without D, are refused with the expected form.
-add_test(NAME second-gradient.bad_type COMMAND sg-run --scene ${sg_data}/bad_type.yaml --out sg-bad)
-set_tests_properties(second-gradient.bad_type PROPERTIES LABELS "unit" PASS_REGULAR_EXPRESSION
-  "bad_type.yaml: key 'regularization.type': expected one of none second_gradient, got 'gradient'")
-add_test(NAME second-gradient.bad_scalar COMMAND sg-run --scene ${sg_data}/bad_scalar.yaml --out sg-bad)
-set_tests_properties(second-gradient.bad_scalar PROPERTIES LABELS "unit" PASS_REGULAR_EXPRESSION
-  "bad_scalar.yaml: key 'regularization': expected none or \\{type: second_gradient, D: a number > 0\\}, got 'second_gradient'")
+femdem_expect_test(NAME second-gradient.bad_type EXIT 1
+  EXPECT "bad_type\\.yaml: key 'regularization\\.type': expected one of none second_gradient, got 'gradient'"
+  COMMAND $<TARGET_FILE:sg-run> --scene ${sg_data}/bad_type.yaml --out sg-bad)
+set_tests_properties(second-gradient.bad_type PROPERTIES LABELS "unit")
+femdem_expect_test(NAME second-gradient.bad_scalar EXIT 1
+  EXPECT "bad_scalar\\.yaml: key 'regularization': expected none or \\{type: second_gradient, D: a number > 0\\}, got 'second_gradient'"
+  COMMAND $<TARGET_FILE:sg-run> --scene ${sg_data}/bad_scalar.yaml --out sg-bad)
+set_tests_properties(second-gradient.bad_scalar PROPERTIES LABELS "unit")
 
 # A test-sized variant of the FEMxDEM target of workflows/regularization (the full one takes
 # ~12 min and is not a test): 2x4 and 4x8 Q8 with 40-grain REVs, D = 10 Pa m^2, to eps11 = 0.6 %
@@ -52,7 +53,7 @@ set_tests_properties(second-gradient.bad_scalar PROPERTIES LABELS "unit" PASS_RE
 # band_study.py run-femdem, femdem run, the report reading history.csv and fields/results.h5),
 # not a band: that far the strain is still near the peak.
 set(sg_femdem_out ${CMAKE_BINARY_DIR}/workflow-out/sg-femdem-smoke)
-add_test(NAME workflow/second-gradient-femdem-smoke
+femdem_expect_test(NAME workflow/second-gradient-femdem-smoke EXPECT "2x4,0.025,[0-9.e-]+,[0-9.]+,[0-9.]+,[0-9.]+.*4x8,0.0125,[0-9.e-]+,[0-9.]+,[0-9.]+,[0-9.]+"
   COMMAND sh -c "rm -rf ${sg_femdem_out} && ${FEMDEM_MAKE} -C ${PROJECT_SOURCE_DIR}/workflows/regularization femdem BUILD=${CMAKE_BINARY_DIR} OUT_FEMDEM=${sg_femdem_out} FEMDEM_GRAINS=40 FEMDEM_STRAIN=0.006 FEMDEM_INCREMENTS=3 DF=10 FEMDEM_OTHER=${sg_femdem_out}/none && test -s ${sg_femdem_out}/maps.png && test -s ${sg_femdem_out}/curves.png && cat ${sg_femdem_out}/bands.csv")
 set_tests_properties(workflow/second-gradient-femdem-smoke PROPERTIES LABELS "workflow" TIMEOUT 300
-  RUN_SERIAL TRUE PASS_REGULAR_EXPRESSION "2x4,0.025,[0-9.e-]+,[0-9.]+,[0-9.]+,[0-9.]+.*4x8,0.0125,[0-9.e-]+,[0-9.]+,[0-9.]+,[0-9.]+")
+  RUN_SERIAL TRUE)

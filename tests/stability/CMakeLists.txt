@@ -9,8 +9,8 @@ add_dependencies(stability-tests dem-pack dem-run)
 catch_discover_tests(stability-tests TEST_PREFIX "stability/" PROPERTIES LABELS "unit")
 
 find_program(FEMDEM_MAKE make REQUIRED)
-add_test(NAME workflow/stability-quick
+femdem_expect_test(NAME workflow/stability-quick EXPECT "cases completed or refused as expected"
   COMMAND ${FEMDEM_MAKE} -C ${PROJECT_SOURCE_DIR}/workflows/stability quick
           BUILD=${CMAKE_BINARY_DIR} OUT_QUICK=${CMAKE_BINARY_DIR}/workflow-out/stability-quick)
 set_tests_properties(workflow/stability-quick PROPERTIES LABELS "workflow" TIMEOUT 900
-  RUN_SERIAL TRUE PASS_REGULAR_EXPRESSION "cases completed or refused as expected")
+  RUN_SERIAL TRUE)

@@ -8,11 +8,11 @@ add_test(NAME studies/error-metrics
 set_tests_properties(studies/error-metrics PROPERTIES LABELS "unit")
 
 set(studies_quick_out ${CMAKE_BINARY_DIR}/workflow-out/studies-quick)
-add_test(NAME workflow/studies-quick
+femdem_expect_test(NAME workflow/studies-quick EXPECT "studies: [0-9]+ rows"
   COMMAND ${FEMDEM_MAKE} -C ${PROJECT_SOURCE_DIR}/workflows/studies quick
           BUILD=${CMAKE_BINARY_DIR} OUT_QUICK=${studies_quick_out})
 set_tests_properties(workflow/studies-quick PROPERTIES LABELS "workflow" TIMEOUT 900
-  RUN_SERIAL TRUE PASS_REGULAR_EXPRESSION "studies: [0-9]+ rows" FIXTURES_SETUP studies_quick)
+  RUN_SERIAL TRUE FIXTURES_SETUP studies_quick)
 add_test(NAME workflow/studies-quick-outputs
   COMMAND ${FEMDEM_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/test_error_metrics.py --check ${studies_quick_out})
 set_tests_properties(workflow/studies-quick-outputs PROPERTIES LABELS "workflow"
