@@ -29,11 +29,21 @@ femdem_expect_test(NAME second-gradient.sg_run_small EXPECT "sg-run: wrote"
 set_tests_properties(second-gradient.sg_run_small PROPERTIES LABELS "unit")
 
 find_program(FEMDEM_MAKE make REQUIRED)
+set(sg_python ${FEMDEM_PLOT_PYTHON})
+if(NOT sg_python)
+  set(sg_python /usr/bin/python3)
+endif()
+# (One string: it goes into sh -c commands.)
+set(sg_check "${sg_python} ${CMAKE_CURRENT_SOURCE_DIR}/check_bands.py")
 # The quick variants of workflows/mesh-dependency (classical) and workflows/regularization
 # (second gradient): 4x8 and 8x16 Q8 each, ~25 s on 2 cores, always rerun (make -B). They
 # write out-quick/ (git-ignored) in each workflow folder, as `make -C workflows/<name> quick`.
-femdem_expect_test(NAME workflow/second-gradient-quick EXPECT "8x16,0.00625,[0-9.e-]+,[0-9.]+,[0-9.]+,[0-9.]+.*8x16,0.00625"
-  COMMAND sh -c "${FEMDEM_MAKE} -B -C ${PROJECT_SOURCE_DIR}/workflows/mesh-dependency quick BUILD=${CMAKE_BINARY_DIR} && ${FEMDEM_MAKE} -B -C ${PROJECT_SOURCE_DIR}/workflows/regularization quick BUILD=${CMAKE_BINARY_DIR} && test -s ${PROJECT_SOURCE_DIR}/workflows/regularization/out-quick/band_width.png && cat ${PROJECT_SOURCE_DIR}/workflows/mesh-dependency/out-quick/bands.csv ${PROJECT_SOURCE_DIR}/workflows/regularization/out-quick/bands.csv")
+# check_bands.py quick: the classical band narrows with the mesh, the regularized one keeps its
+# width, both inclined, the same peak, softening (its ranges and the measured values).
+set(sg_md ${PROJECT_SOURCE_DIR}/workflows/mesh-dependency)
+set(sg_reg ${PROJECT_SOURCE_DIR}/workflows/regularization)
+femdem_expect_test(NAME workflow/second-gradient-quick EXPECT "^quick: all checks passed$"
+  COMMAND sh -c "${FEMDEM_MAKE} -B -C ${sg_md} quick BUILD=${CMAKE_BINARY_DIR} && ${FEMDEM_MAKE} -B -C ${sg_reg} quick BUILD=${CMAKE_BINARY_DIR} && test -s ${sg_reg}/out-quick/band_width.png && ${sg_check} quick ${sg_md}/out-quick/bands.csv ${sg_reg}/out-quick/bands.csv")
 set_tests_properties(workflow/second-gradient-quick PROPERTIES LABELS "workflow" TIMEOUT 600
   RUN_SERIAL TRUE)
 
@@ -49,11 +59,13 @@ set_tests_properties(second-gradient.bad_scalar PROPERTIES LABELS "unit")
 
 # A test-sized variant of the FEMxDEM target of workflows/regularization (the full one takes
 # ~12 min and is not a test): 2x4 and 4x8 Q8 with 40-grain REVs, D = 10 Pa m^2, to eps11 = 0.6 %
-# in 3 nominal increments (~50 s on 2 shared cores). It checks the pipeline (scene written by
-# band_study.py run-femdem, femdem run, the report reading history.csv and fields/results.h5),
-# not a band: that far the strain is still near the peak.
+# in 3 nominal increments (~45 s on 2 shared cores). The pipeline (scene written by
+# band_study.py run-femdem, femdem run, the report reading history.csv and fields/results.h5)
+# and its numbers (check_bands.py femdem-smoke): the peak at 0.2 %, the softening that follows
+# it, a concentrated strain field and its width.
 set(sg_femdem_out ${CMAKE_BINARY_DIR}/workflow-out/sg-femdem-smoke)
-femdem_expect_test(NAME workflow/second-gradient-femdem-smoke EXPECT "2x4,0.025,[0-9.e-]+,[0-9.]+,[0-9.]+,[0-9.]+.*4x8,0.0125,[0-9.e-]+,[0-9.]+,[0-9.]+,[0-9.]+"
-  COMMAND sh -c "rm -rf ${sg_femdem_out} && ${FEMDEM_MAKE} -C ${PROJECT_SOURCE_DIR}/workflows/regularization femdem BUILD=${CMAKE_BINARY_DIR} OUT_FEMDEM=${sg_femdem_out} FEMDEM_GRAINS=40 FEMDEM_STRAIN=0.006 FEMDEM_INCREMENTS=3 DF=10 FEMDEM_OTHER=${sg_femdem_out}/none && test -s ${sg_femdem_out}/maps.png && test -s ${sg_femdem_out}/curves.png && cat ${sg_femdem_out}/bands.csv")
-set_tests_properties(workflow/second-gradient-femdem-smoke PROPERTIES LABELS "workflow" TIMEOUT 300
-  RUN_SERIAL TRUE)
+femdem_expect_test(NAME workflow/second-gradient-femdem-smoke
+  EXPECT "^femdem-smoke: all checks passed$"
+  COMMAND sh -c "rm -rf ${sg_femdem_out} && ${FEMDEM_MAKE} -C ${sg_reg} femdem BUILD=${CMAKE_BINARY_DIR} OUT_FEMDEM=${sg_femdem_out} FEMDEM_GRAINS=40 FEMDEM_STRAIN=0.006 FEMDEM_INCREMENTS=3 DF=10 FEMDEM_OTHER=${sg_femdem_out}/none && test -s ${sg_femdem_out}/maps.png && test -s ${sg_femdem_out}/curves.png && ${sg_check} femdem-smoke ${sg_femdem_out}/bands.csv")
+set_tests_properties(workflow/second-gradient-femdem-smoke PROPERTIES LABELS "workflow"
+  TIMEOUT 300 RUN_SERIAL TRUE)
