@@ -36,10 +36,10 @@ endif()
 if(TARGET fem-run)
   set(block ${PROJECT_SOURCE_DIR}/examples/fem/block_compression.yaml)
   femdem_expect_test(NAME cli.fem_run_quiet REJECT "[\\s\\S]"
-    COMMAND $<TARGET_FILE:fem-run> --scene ${block} --out ${CMAKE_CURRENT_BINARY_DIR}/q --quiet)
+    COMMAND $<TARGET_FILE:fem-run> --scene ${block} --out ${CMAKE_CURRENT_BINARY_DIR}/q --overwrite --quiet)
   set_tests_properties(cli.fem_run_quiet PROPERTIES LABELS unit)
   femdem_expect_test(NAME cli.fem_run_progress
     EXPECT "fem-run: increment 1  t = 0.2  iterations [0-9]+  \\(elapsed [0-9]+s, left ~[0-9]+s\\)"
-    COMMAND sh -c "$<TARGET_FILE:fem-run> --scene ${block} --out ${CMAKE_CURRENT_BINARY_DIR}/p 2>&1 >/dev/null")
+    COMMAND sh -c "$<TARGET_FILE:fem-run> --scene ${block} --out ${CMAKE_CURRENT_BINARY_DIR}/p --overwrite 2>&1 >/dev/null")
   set_tests_properties(cli.fem_run_progress PROPERTIES LABELS unit)
 endif()

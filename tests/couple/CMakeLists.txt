@@ -18,7 +18,7 @@ femdem_expect_test(NAME couple.femdem_bad_scene_message EXIT 1
   EXPECT "bad_key.yaml: key 'geometry.depth': unknown key"
   COMMAND $<TARGET_FILE:femdem> run --scene ${data}/bad_key.yaml --out couple-bad)
 femdem_expect_test(NAME couple.femdem_tiny_run EXPECT "increments=[1-9]"
-  COMMAND $<TARGET_FILE:femdem> run --scene ${data}/tiny.yaml --out couple-tiny)
+  COMMAND $<TARGET_FILE:femdem> run --scene ${data}/tiny.yaml --out couple-tiny --overwrite)
 set_tests_properties(couple.femdem_tiny_run PROPERTIES TIMEOUT 300)
 # OUT/timing.csv: the per-increment split REV (DEM, tangent) / FEM / I/O adds up.
 femdem_expect_test(NAME couple.femdem_timing_split EXPECT "all checks passed"

@@ -29,7 +29,7 @@ endforeach()
 foreach(scene block_compression cook_membrane lame_cylinder)
   add_test(NAME fem.fem_run_${scene}
            COMMAND fem-run --scene ${CMAKE_CURRENT_SOURCE_DIR}/../../examples/fem/${scene}.yaml
-                   --out ${CMAKE_CURRENT_BINARY_DIR}/fem_run_${scene} --quiet)
+                   --out ${CMAKE_CURRENT_BINARY_DIR}/fem_run_${scene} --overwrite --quiet)
   set_tests_properties(fem.fem_run_${scene} PROPERTIES LABELS fem)
 endforeach()
 # A refused scene: exit 1 (not a crash, which WILL_FAIL would pass) with the file and key named.

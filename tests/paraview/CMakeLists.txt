@@ -14,7 +14,7 @@ set_tests_properties(paraview.prepare PROPERTIES FIXTURES_SETUP paraview_revs LA
 
 add_test(NAME paraview.rev_files
          COMMAND $<TARGET_FILE:rev-paraview> --rev ${work}/rev0.h5,${work}/rev1.h5
-                 --out ${work}/from-files --quiet)
+                 --out ${work}/from-files --overwrite --quiet)
 set_tests_properties(paraview.rev_files PROPERTIES FIXTURES_REQUIRED paraview_revs
                      FIXTURES_SETUP paraview_files LABELS unit)
 femdem_expect_test(NAME paraview.rev_files_check EXPECT "PASS"
@@ -24,7 +24,7 @@ set_tests_properties(paraview.rev_files_check PROPERTIES FIXTURES_REQUIRED parav
 
 femdem_expect_test(NAME paraview.rev_run EXPECT "frames=5"
          COMMAND $<TARGET_FILE:rev-paraview> --rev ${work}/rev0.h5 --strain 0.01 --every 0.0025
-                 --out ${work}/from-run --quiet)
+                 --out ${work}/from-run --overwrite --quiet)
 set_tests_properties(paraview.rev_run PROPERTIES FIXTURES_REQUIRED paraview_revs
                      FIXTURES_SETUP paraview_run LABELS unit)
 femdem_expect_test(NAME paraview.rev_run_check EXPECT "PASS" COMMAND ${check} ${work}/from-run/rev.xdmf)
@@ -44,7 +44,7 @@ set_tests_properties(paraview.missing_rev_message PROPERTIES LABELS unit)
 if(TARGET fem-run)
   add_test(NAME paraview.fem_run
            COMMAND $<TARGET_FILE:fem-run> --scene ${PROJECT_SOURCE_DIR}/examples/fem/block_compression.yaml
-                   --out ${work}/fem-block --quiet)
+                   --out ${work}/fem-block --overwrite --quiet)
   set_tests_properties(paraview.fem_run PROPERTIES FIXTURES_SETUP paraview_fem LABELS unit)
   femdem_expect_test(NAME paraview.fem_run_check EXPECT "PASS" COMMAND ${check} ${work}/fem-block/results.xdmf)
   set_tests_properties(paraview.fem_run_check PROPERTIES FIXTURES_REQUIRED paraview_fem

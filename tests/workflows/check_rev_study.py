@@ -15,8 +15,8 @@ Checks, each a range around the value measured on the code of 22 Dec 2026 (commi
 * error against run time, the quasi-static limit: at every dt fraction the mean per-seed peak
   error grows with the inertial number (measured 0 < 0.048 at dt 0.1; 0.019 < 0.043 < 0.057 at
   0.2; 0.009 < 0.037 at 0.3), and it is 0 at the reference;
-* the cost side: at dt 0.2 the runs at I = 2e-3 take less wall time than those at 5e-4 (mean
-  0.17 s against 0.44 s: 4x fewer steps), and the reference is the dearest setting (0.78 s).
+The wall times of runs.csv are not checked: timings belong in benchmarks, and a loaded machine
+would make such a check fail for no fault of the code.
 Exit 0 with 'rev-study-quick: all checks passed', else 1 with a FAIL line per failed check.
 """
 import csv
@@ -60,12 +60,6 @@ def main(out):
               f"dt {dt}: the peak error grows with I ({', '.join(f'{e:.4f}' for e in errors)} "
               f"at I = {', '.join(f'{i:g}' for i in inertial)})")
     check(mean((1.0, 0.1, 5e-4), "peak_error") == 0.0, "zero error at the reference")
-
-    fast, slow = mean((1.0, 0.2, 2e-3), "wall_s"), mean((1.0, 0.2, 5e-4), "wall_s")
-    check(fast < slow, f"dt 0.2: I = 2e-3 takes {fast:.2f} s a run, less than I = 5e-4 ({slow:.2f} s)")
-    ref = mean((1.0, 0.1, 5e-4), "wall_s")
-    others = max(mean((1.0, dt, i), "wall_s") for dt, i in grid[1:])
-    check(ref > others, f"the reference is the dearest setting ({ref:.2f} s, next {others:.2f} s)")
 
     if failures:
         print(f"rev-study-quick: {len(failures)} check(s) failed", file=sys.stderr)
