@@ -1,12 +1,20 @@
-// Cook's membrane (E = 1, nu = 1/3, shear load 1 spread on the right edge), plane strain, with
-// the finest-mesh (Q8 64x64) value as reference. The plane-stress version is also run through
-// the equivalent plane-strain constants E* = E (1 + 2 nu)/(1 + nu)^2, nu* = nu/(1 + nu).
+// Cook's membrane (E = 1, nu = 1/3, shear load 1 spread on the right edge) against an independent
+// computation: CalculiX on the same meshes with the same element formulation (CPE8R = Q8 and
+// CPE4 = Q4, both 2x2 Gauss points, plane strain), tests/fem/data/cook_calculix.txt, produced
+// by bench/calculix/cook_ccx.py. The plane-stress version runs through the equivalent
+// plane-strain constants E* = E (1 + 2 nu)/(1 + nu)^2, nu* = nu/(1 + nu), against CalculiX's
+// CPS8R (a thin slab).
 #include <catch2/catch.hpp>
 
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <iomanip>
 #include <iostream>
+#include <map>
+#include <sstream>
+#include <string>
+#include <utility>
 
 #include "fem_test_support.hpp"
 
@@ -48,31 +56,66 @@ double tip_displacement(int n, ElementType type, bool plane_stress = false) {
   return solver.mean_displacement("tip")(1);
 }
 
+// CalculiX's tip displacement by (element, n), from the committed reference file.
+std::map<std::pair<std::string, int>, double> calculix_reference() {
+  const std::string file = std::string(FEMDEM_FEM_TEST_DATA) + "/cook_calculix.txt";
+  std::ifstream in(file);
+  REQUIRE(in.good());
+  std::map<std::pair<std::string, int>, double> out;
+  for (std::string line; std::getline(in, line);) {
+    if (line.empty() || line[0] == '#') continue;
+    std::istringstream row(line);
+    std::string element;
+    int n = 0;
+    double v = 0.0;
+    row >> element >> n >> v;
+    REQUIRE(row);
+    out[{element, n}] = v;
+  }
+  REQUIRE(out.size() == 18);
+  return out;
+}
+
+// CalculiX prints 7 significant digits: its value is known to 5e-7 relative (tip values of 10 to
+// 25). The formulations are the same, so the only other difference is the solvers' round-off
+// (~1e-12): 1e-6 is twice CalculiX's rounding. (Measured: largest difference 4.2e-7, Q4 2x2.)
+constexpr double kSameFormulation = 1e-6;
+
 }  // namespace
 
-TEST_CASE("Cook's membrane, plane strain: tip displacement converges", "[fem][cook]") {
-  // Reference: Q8 64x64 (the value converges from below; see docs/fem.md).
-  const double reference = tip_displacement(64, ElementType::Q8);
-  std::cout << "Cook plane strain (E = 1, nu = 1/3) reference Q8 64x64: " << reference << "\n";
-  for (auto type : {ElementType::Q8, ElementType::Q4}) {
-    std::cout << "Cook " << to_string(type) << ":";
-    std::vector<double> v;
-    for (int n : {2, 4, 8, 16, 32}) {
-      v.push_back(tip_displacement(n, type));
-      std::cout << "  " << n << "x" << n << ": " << v.back();
+TEST_CASE("Cook's membrane, plane strain: Q8 and Q4 = CalculiX CPE8R and CPE4 on the same meshes",
+          "[fem][cook]") {
+  const auto reference = calculix_reference();
+  for (auto [type, element] : {std::pair{ElementType::Q8, std::string("CPE8R")},
+                               std::pair{ElementType::Q4, std::string("CPE4")}}) {
+    std::cout << "Cook plane strain " << to_string(type) << " vs CalculiX " << element << ":";
+    double previous = 0.0;
+    for (int n : {2, 4, 8, 16, 32, 64}) {
+      const double v = tip_displacement(n, type), ccx = reference.at({element, n});
+      const double error = std::abs(v - ccx) / ccx;
+      std::cout << "  " << n << "x" << n << ": " << v << " (" << error << ")";
+      INFO(to_string(type) << " " << n << "x" << n << ": " << v << " vs CalculiX " << ccx);
+      CHECK(error < kSameFormulation);
+      CHECK(v > previous);  // monotone from below (stiff coarse meshes)
+      previous = v;
     }
     std::cout << "\n";
-    for (std::size_t i = 1; i < v.size(); ++i) {
-      CHECK(v[i] > v[i - 1]);  // monotone from below (stiff coarse meshes)
-      CHECK(v[i] <= reference * (1 + 1e-6));
-    }
-    CHECK(std::abs(v.back() - reference) / reference < (type == ElementType::Q8 ? 2e-3 : 2e-2));
   }
 }
 
-TEST_CASE("Cook's membrane, plane stress through equivalent plane-strain constants",
-          "[fem][cook]") {
-  const double v = tip_displacement(32, ElementType::Q8, true);
-  std::cout << "Cook plane-stress equivalent (E* = 0.9375, nu* = 0.25) Q8 32x32: " << v << "\n";
-  CHECK(v > 20);
+TEST_CASE(
+    "Cook's membrane, plane stress through equivalent plane-strain constants = CalculiX CPS8R",
+    "[fem][cook]") {
+  const auto reference = calculix_reference();
+  for (int n : {8, 32}) {
+    const double v = tip_displacement(n, ElementType::Q8, true), ccx = reference.at({"CPS8R", n});
+    const double error = std::abs(v - ccx) / ccx;
+    std::cout << "Cook plane-stress equivalent (E* = 0.9375, nu* = 0.25) Q8 " << n << "x" << n
+              << ": " << std::setprecision(10) << v << " vs CalculiX CPS8R " << ccx << " (" << error
+              << ")\n";
+    // CPS8R is a 3D slab, plane stress only in the limit of a thin slab: its value moves by
+    // 7e-6 between a thickness of 1e-3 and 1e-4. 5e-5 is a few times the measured difference (below
+    // 1.8e-5 on both meshes); a wrong plane-stress reduction would be off by percents.
+    CHECK(error < 5e-5);
+  }
 }
