@@ -196,25 +196,49 @@ TEST_CASE("a superposed rigid rotation gives P = R P0", "[couple]") {
   CHECK(e < 1e-8);
 }
 
-TEST_CASE("perturbation tangent agrees with the elastic one at small strain", "[couple]") {
-  // Not an identity (relaxation and sliding soften the REV): the same order of magnitude and the
-  // sign of the axial terms.
+TEST_CASE("perturbation tangent = central differences of P(F) with another step", "[couple]") {
+  // The library's tangent: forward differences of the REV's P, step 1e-4, every probe driven
+  // with the trial's plan. The reference: central differences with half the step, computed here
+  // through drive_rev and first_piola with the same plan. A fixed relaxation (tolerances 0,
+  // 300 steps) makes P(F) smooth in F (a tolerance-stopped relaxation ends at a step count that
+  // jumps with F), and no contact changes status over +-1e-4 of F at this point.
   RevLawOptions o = fast_options();
-  RevMaterial el({small_rev()}, o);
+  o.unbalanced_tolerance = o.kinetic_tolerance = 0.0;
+  o.max_relax_steps = 300;
   o.tangent = couple::TangentKind::perturbation;
   o.perturbation = 1e-4;
-  RevMaterial pe({small_rev()}, o);
-  el.initialize(1);
-  pe.initialize(1);
-  std::vector<fem::Mat2> F{trial_F(0.1)}, P(1);
-  std::vector<fem::Mat4> Ae(1), Ap(1);
-  el.evaluate(F, P, Ae, fem::TangentRequest::consistent);
-  pe.evaluate(F, P, Ap, fem::TangentRequest::consistent);
-  INFO("elastic\n" << Ae[0] << "\nperturbation\n" << Ap[0]);
-  CHECK(Ap[0](0, 0) > 0.0);
-  CHECK(Ap[0](3, 3) > 0.0);
-  CHECK(Ap[0](0, 0) < 2.0 * Ae[0](0, 0));
-  CHECK(Ap[0](0, 0) > 0.05 * Ae[0](0, 0));
+  const dem::RevState& start = small_rev();
+  const Eigen::Matrix2d F = trial_F(0.1);
+  const couple::PointResult r = couple::evaluate_rev_point(start, F, true, o, nullptr);
+  REQUIRE(r.failure.empty());
+  const couple::DrivePlan plan = couple::plan_drive(start, F, o);
+  // The trial moves more than the step: its own plan is the one the probes follow.
+  REQUIRE(plan.duration >=
+          couple::plan_drive(
+              start, Eigen::Matrix2d::Identity() + o.perturbation * Eigen::Matrix2d::Identity(), o)
+              .duration);
+  const double h = 0.5 * o.perturbation;
+  dem::Rev probe(start);
+  auto P_at = [&](const Eigen::Matrix2d& Fp) {
+    return couple::first_piola(o.sigma2 * couple::drive_rev(probe, start, Fp, plan, o).sigma, Fp);
+  };
+  fem::Mat4 central = fem::Mat4::Zero();
+  for (int k = 0; k < 2; ++k)
+    for (int L = 0; L < 2; ++L) {
+      Eigen::Matrix2d dF = Eigen::Matrix2d::Zero();
+      dF(k, L) = h;
+      const Eigen::Matrix2d dP = (P_at(F + dF) - P_at(F - dF)) / (2.0 * h);
+      for (int i = 0; i < 2; ++i)
+        for (int J = 0; J < 2; ++J) central(2 * i + J, 2 * k + L) = dP(i, J);
+    }
+  const double e = rel(r.A, central);
+  INFO("perturbation tangent\n"
+       << r.A << "\ncentral differences (h = " << h << ")\n"
+       << central << "\nrelative difference " << e);
+  // Measured: 3.9e-3 of the largest entry (the forward difference's O(h) term and what is left
+  // of the relaxation); 1e-2 is a few times that. A misplaced index, a missing J F^-T or a
+  // wrong step is off by order one.
+  CHECK(e < 1e-2);
 }
 
 TEST_CASE(
