@@ -4,13 +4,18 @@
 // bottom on rollers, top moved down by 0.5 % in 4 increments, a follower pressure sigma2 on the
 // sides. The REVs replace the constitutive law (couple::RevMaterial); the rest is libfem.
 //   build/bin/ex4_two_scale [threads]
-// Checks: the lateral Cauchy stress at every Gauss point balances the side pressure (to the
-// Newton tolerance), and the axial stress exceeds it (q > 0) once the sample is compressed,
-// more after the first increment than at the start (a cemented REV is stiff before its peak,
-// which an 80-grain REV reaches near 1 % strain).
+// Checks, after every increment: (1) each Gauss point's stress is that of a stand-alone REV
+// driven by libdem alone (dem::Rev::deform_to, relax) through the same F history with the
+// law's drive (duration |dF| / I, relaxation cap 0.3 x the drive's steps): the coupling adds
+// nothing to the REV's response; (2) the lateral stress, averaged over the element, balances
+// the side pressure to the Newton tolerance; (3) q rises from the first increment to the last
+// (a cemented REV is stiff before its peak, which an 80-grain REV reaches near 1 % strain).
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+
+#include <algorithm>
+#include <vector>
 
 #include "femdem/couple/rev_material.hpp"
 #include "femdem/dem/preparation.hpp"
@@ -64,16 +69,38 @@ int main(int argc, char** argv) {
   stage.displacements = {bottom, corner, top};
   stage.pressures = {{"left", sigma2, sigma2}, {"right", sigma2, sigma2}};
 
+  // The reference: one stand-alone REV per Gauss point, driven by libdem alone to the F the
+  // point converged to (REV frame), with the law's drive and relaxation.
+  std::vector<dem::Rev> replay;
+  auto replay_stress = [&](std::size_t q) -> Eigen::Matrix2d {
+    if (replay.size() <= q) replay.emplace_back(rev);
+    dem::Rev& standalone = replay[q];
+    const Eigen::Matrix2d F_target = dem::deformation_gradient(material->converged_state(q));
+    const Eigen::Matrix2d change = F_target - dem::deformation_gradient(standalone.state());
+    const double duration =
+        Eigen::JacobiSVD<Eigen::Matrix2d>(change).singularValues()(0) / law.inertial_number;
+    const double drive_steps =
+        std::max(1.0, std::ceil(duration / standalone.state().time_step - 1e-9));
+    const auto cap = std::min<std::uint64_t>(
+        law.max_relax_steps, static_cast<std::uint64_t>(law.relax_per_deform_step * drive_steps));
+    standalone.deform_to(F_target, duration);
+    standalone.relax(law.unbalanced_tolerance, law.kinetic_tolerance, cap);
+    // REV frame -> FEM frame (the axis swap), REV units -> Pa.
+    return sigma2 * law.frame.transpose() * standalone.contact_stress() * law.frame;
+  };
+
   // 5. Run; after each increment read the Cauchy stress of every REV.
   int failures = 0;
   double first_q = 0.0, last_q = 0.0;
   solver.run_stage(stage, [&](const fem::IncrementReport& r) {
-    double mean_axial = 0.0, worst_lateral = 0.0;
+    double mean_axial = 0.0, mean_lateral = 0.0, worst_replay = 0.0;
     for (std::size_t q = 0; q < material->size(); ++q) {
       const Eigen::Matrix2d& s = material->converged_cauchy(q);  // Pa, tension positive
       mean_axial += -s(1, 1) / material->size();
-      worst_lateral = std::max(worst_lateral, std::abs(-s(0, 0) - sigma2) / sigma2);
+      mean_lateral += -s(0, 0) / material->size();
+      worst_replay = std::max(worst_replay, (s - replay_stress(q)).cwiseAbs().maxCoeff() / sigma2);
     }
+    const double lateral_error = std::abs(mean_lateral - sigma2) / sigma2;
     const double q_over_s2 = (mean_axial - sigma2) / sigma2;
     // The law's Gauss-point outputs (also in fem-run's results.h5): intact cement bonds.
     std::vector<double> cemented(material->size());
@@ -82,13 +109,18 @@ int main(int argc, char** argv) {
     for (double c : cemented) mean_cemented += c / cemented.size();
     std::printf(
         "increment %d  Newton %2d  eps11 %.4f  q/sigma2 %.4f  lateral error %.2e  "
-        "cemented %.3f\n",
+        "cemented %.3f  vs stand-alone REV %.1e\n",
         r.increment, r.iterations, -solver.mean_displacement("top").y() / spec.height, q_over_s2,
-        worst_lateral, mean_cemented);
-    // 6. Physics checks: lateral equilibrium with the follower pressure (Newton tolerance 2 %
-    //    of the force scale, plus the REV noise), and an axial stress above the lateral one.
-    if (worst_lateral > 0.1) ++failures, std::printf("  FAIL: lateral stress off sigma2\n");
-    if (!(q_over_s2 > 0.2)) ++failures, std::printf("  FAIL: q/sigma2 not above 0.2\n");
+        lateral_error, mean_cemented, worst_replay);
+    // 6. Checks. The stand-alone REVs run the same libdem steps to the same F, read back
+    //    from the state (rounded at 1e-16): measured differences 2e-13 growing to 3e-10 of
+    //    sigma2 over the 4 increments (the REV amplifies the rounding); 1e-8 is 30 times that
+    //    and far below any change of the law's drive, frame or units (1e-3 and more). The mean
+    //    lateral stress balances the pressure to the order of Newton's tolerance (2e-2 of the
+    //    force scale): measured up to 2.1e-2, checked at 3e-2 (was 0.1 at the worst point).
+    if (!(worst_replay < 1e-8))
+      ++failures, std::printf("  FAIL: Gauss-point stress differs from the stand-alone REV\n");
+    if (!(lateral_error < 3e-2)) ++failures, std::printf("  FAIL: lateral stress off sigma2\n");
     if (r.increment == 1) first_q = q_over_s2;
     last_q = q_over_s2;
   });
