@@ -1,9 +1,10 @@
-// Cook's membrane (E = 1, nu = 1/3, shear load 1 spread on the right edge) against an independent
-// computation: CalculiX on the same meshes with the same element formulation (CPE8R = Q8 and
-// CPE4 = Q4, both 2x2 Gauss points, plane strain), tests/fem/data/cook_calculix.txt, produced
-// by bench/calculix/cook_ccx.py. The plane-stress version runs through the equivalent
-// plane-strain constants E* = E (1 + 2 nu)/(1 + nu)^2, nu* = nu/(1 + nu), against CalculiX's
-// CPS8R (a thin slab).
+// Cook's membrane (E = 1, nu = 1/3, shear load 1 spread on the right edge) against two independent
+// computations on the same meshes with the same element formulation (Q8 and Q4, 2x2 Gauss
+// points, plane strain): CalculiX (CPE8R, CPE4; tests/fem/data/cook_calculix.txt, produced by
+// bench/calculix/cook_ccx.py), to its 7 printed digits, and a numpy/scipy Q8 and Q4
+// (tests/fem/data/cook_q8_reference.txt, tests/fem/cook_q8_reference.py) to round-off. The
+// plane-stress version runs through the equivalent plane-strain constants E* = E (1 + 2 nu)/(1 +
+// nu)^2, nu* = nu/(1 + nu), against CalculiX's CPS8R (a thin slab).
 #include <catch2/catch.hpp>
 
 #include <cmath>
@@ -56,9 +57,10 @@ double tip_displacement(int n, ElementType type, bool plane_stress = false) {
   return solver.mean_displacement("tip")(1);
 }
 
-// CalculiX's tip displacement by (element, n), from the committed reference file.
-std::map<std::pair<std::string, int>, double> calculix_reference() {
-  const std::string file = std::string(FEMDEM_FEM_TEST_DATA) + "/cook_calculix.txt";
+// The tip displacement by (element, n), from a committed reference file.
+std::map<std::pair<std::string, int>, double> reference_file(const std::string& name,
+                                                             std::size_t rows) {
+  const std::string file = std::string(FEMDEM_FEM_TEST_DATA) + "/" + name;
   std::ifstream in(file);
   REQUIRE(in.good());
   std::map<std::pair<std::string, int>, double> out;
@@ -72,20 +74,32 @@ std::map<std::pair<std::string, int>, double> calculix_reference() {
     REQUIRE(row);
     out[{element, n}] = v;
   }
-  REQUIRE(out.size() == 18);
+  REQUIRE(out.size() == rows);
   return out;
+}
+std::map<std::pair<std::string, int>, double> calculix_reference() {
+  return reference_file("cook_calculix.txt", 18);
+}
+std::map<std::pair<std::string, int>, double> numpy_reference() {
+  return reference_file("cook_q8_reference.txt", 12);
 }
 
 // CalculiX prints 7 significant digits: its value is known to 5e-7 relative (tip values of 10 to
 // 25). The formulations are the same, so the only other difference is the solvers' round-off
 // (~1e-12): 1e-6 is twice CalculiX's rounding. (Measured: largest difference 4.2e-7, Q4 2x2.)
 constexpr double kSameFormulation = 1e-6;
+// The numpy/scipy elements solve the same discrete problem in another code: only the solvers'
+// round-off differs (measured: at most 2.8e-12 relative, Q4 2x2; libfem's Newton stops at its
+// residual tolerance). 2e-11 is seven times that; a change of 1e-6 in one Gauss weight moves the
+// tip by about 2.5e-7 and fails.
+constexpr double kRoundOff = 2e-11;
 
 }  // namespace
 
 TEST_CASE("Cook's membrane, plane strain: Q8 and Q4 = CalculiX CPE8R and CPE4 on the same meshes",
           "[fem][cook]") {
   const auto reference = calculix_reference();
+  const auto numpy = numpy_reference();
   for (auto [type, element] : {std::pair{ElementType::Q8, std::string("CPE8R")},
                                std::pair{ElementType::Q4, std::string("CPE4")}}) {
     std::cout << "Cook plane strain " << to_string(type) << " vs CalculiX " << element << ":";
@@ -93,9 +107,14 @@ TEST_CASE("Cook's membrane, plane strain: Q8 and Q4 = CalculiX CPE8R and CPE4 on
     for (int n : {2, 4, 8, 16, 32, 64}) {
       const double v = tip_displacement(n, type), ccx = reference.at({element, n});
       const double error = std::abs(v - ccx) / ccx;
-      std::cout << "  " << n << "x" << n << ": " << v << " (" << error << ")";
+      std::cout << "  " << n << "x" << n << ": " << v << " (" << error << ", "
+                << std::abs(v - numpy.at({to_string(type), n})) / v << ")";
       INFO(to_string(type) << " " << n << "x" << n << ": " << v << " vs CalculiX " << ccx);
       CHECK(error < kSameFormulation);
+      const double independent = numpy.at({to_string(type), n});
+      INFO("numpy/scipy " << to_string(type) << ": " << std::setprecision(15) << independent);
+      CHECK(std::abs(v - independent) / independent < kRoundOff);
+      CHECK(std::abs(independent - ccx) / ccx < kSameFormulation);  // the references agree
       CHECK(v > previous);  // monotone from below (stiff coarse meshes)
       previous = v;
     }

@@ -34,7 +34,7 @@ struct Segment {
 struct PairCase {
   std::string name;
   double overlap;           // at the first step
-  double tangential_force;  // history carried in
+  double tangential_force;  // history carried in, in units of the Coulomb limit mu kn overlap
   bool cemented;
   bool damped;
   std::vector<Segment> segments;
@@ -48,9 +48,13 @@ std::vector<PairCase> pair_cases() {
       {"cemented-breaks-by-sliding", 1.5e-3, 0.0, true, false, {{0.0, -0.15, 5}, {0.0, 0.05, 3}}},
       // A cemented contact opening with damping: attraction, then the shrinking Coulomb limit
       // catches the tangential force carried in.
-      {"cemented-opening-damped", 1e-3, 0.3, true, true, {{0.1, 0.01, 4}}},
+      {"cemented-opening-damped", 1e-3, 0.6, true, true, {{0.1, 0.01, 4}}},
       // Approaching with damping, tangential history of the opposite sign unloaded and reloaded.
-      {"approach-history-reversed", 1e-3, -0.45, false, true, {{-0.05, 0.3, 8}}},
+      {"approach-history-reversed", 1e-3, -0.9, false, true, {{-0.05, 0.3, 8}}},
+      // The Coulomb test's edge: a trial force at the limit exactly (sticks: |f_t| > limit
+      // slides) and 5e-7 below it, then pushed over it by a tiny slip.
+      {"at-the-limit", 2e-3, 1.0, false, false, {{0.0, 0.0, 2}}},
+      {"just-below-the-limit", 2e-3, 1.0 - 5e-7, false, false, {{0.0, 0.0, 1}, {0.0, -1e-6, 2}}},
   };
 }
 
@@ -60,7 +64,7 @@ void add_pair_rows(Table& t) {
   const dem::detail::ContactConstants constants(m, dt);
   const double damping = dem::detail::damping_coefficient(m, r1, r2);
   for (const PairCase& c : pair_cases()) {
-    double overlap = c.overlap, ft = c.tangential_force;
+    double overlap = c.overlap, ft = c.tangential_force * constants.friction_stiffness * overlap;
     std::uint8_t flags = dem::kTouching | (c.cemented ? dem::kCemented : 0);
     int step = 0;
     for (const Segment& s : c.segments)
