@@ -13,6 +13,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <exception>
 
 #include <algorithm>
 #include <vector>
@@ -22,7 +23,9 @@
 #include "femdem/fem/mesh.hpp"
 #include "femdem/fem/solver.hpp"
 
-int main(int argc, char** argv) {
+namespace {
+
+int run(int argc, char** argv) {
   using namespace femdem;
   const double sigma2 = 100e3;  // Pa: the confining pressure, also the REV's stress unit
 
@@ -128,4 +131,16 @@ int main(int argc, char** argv) {
     ++failures, std::printf("FAIL: q/sigma2 fell from %.3f to %.3f\n", first_q, last_q);
   std::printf(failures ? "ex4: %d check(s) FAILED\n" : "ex4: all checks passed\n", failures);
   return failures ? 1 : 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  // A failure of the REV preparation or of the solver is a message and exit status 1.
+  try {
+    return run(argc, argv);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "ex4: %s\n", e.what());
+    return 1;
+  }
 }
