@@ -60,8 +60,9 @@ inline void check_output_file(const std::filesystem::path& file) {
 }
 
 /// An output folder: created if missing (with its parents), no regular file, takes files, and
-/// without `overwrite` holds none of `results` (the names the tool writes there).
-inline void check_output_folder(const std::filesystem::path& folder,
+/// without `overwrite` holds none of `results` (the names the tool writes there). Returns whether
+/// it created the folder (lock_folder then removes it again if the run leaves it empty).
+inline bool check_output_folder(const std::filesystem::path& folder,
                                 const std::vector<std::string>& results, bool overwrite) {
   const std::string name = folder.string();
   if (name.empty()) throw OutputRefused("an empty output folder name");
@@ -69,16 +70,17 @@ inline void check_output_folder(const std::filesystem::path& folder,
   const auto status = std::filesystem::status(folder, ec);
   if (std::filesystem::exists(status) && !std::filesystem::is_directory(status))
     throw OutputRefused(name + ": exists and is not a folder (expected an output folder)");
-  if (!std::filesystem::exists(status)) {
+  const bool created = !std::filesystem::exists(status);
+  if (created) {
     std::filesystem::create_directories(folder, ec);
     if (ec) throw OutputRefused(name + ": cannot create the output folder: " + ec.message());
   }
   detail::probe_folder(folder, name);
-  if (overwrite) return;
+  if (overwrite) return created;
   std::vector<std::string> found;
   for (const auto& r : results)
     if (std::filesystem::exists(folder / r, ec)) found.push_back(r);
-  if (found.empty()) return;
+  if (found.empty()) return created;
   std::string list;
   for (const auto& f : found) list += (list.empty() ? "" : ", ") + f;
   throw OutputRefused(name + ": holds the results of an earlier run (" + list +
@@ -91,7 +93,11 @@ class OutputLock {
  public:
   OutputLock() = default;
   /// `what` names the output in the message ("OUT: in use by another run (pid N)").
-  OutputLock(const std::filesystem::path& lock_file, const std::string& what) : path_(lock_file) {
+  /// With `remove_empty_folder`, the lock's folder is removed on release if nothing else is in it
+  /// (a run refused or failed before its first write leaves no trace of the folder it created).
+  OutputLock(const std::filesystem::path& lock_file, const std::string& what,
+             bool remove_empty_folder = false)
+      : path_(lock_file), remove_empty_folder_(remove_empty_folder) {
     // Retry if the file we locked was unlinked meanwhile by the releasing owner.
     for (int attempt = 0; attempt < 100; ++attempt) {
       fd_ = ::open(path_.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
@@ -125,11 +131,15 @@ class OutputLock {
     }
     throw OutputRefused(what + ": cannot lock " + path_.string() + " (it keeps being replaced)");
   }
-  OutputLock(OutputLock&& o) noexcept : path_(std::move(o.path_)), fd_(o.fd_) { o.fd_ = -1; }
+  OutputLock(OutputLock&& o) noexcept
+      : path_(std::move(o.path_)), fd_(o.fd_), remove_empty_folder_(o.remove_empty_folder_) {
+    o.fd_ = -1;
+  }
   OutputLock& operator=(OutputLock&& o) noexcept {
     release();
     path_ = std::move(o.path_);
     fd_ = o.fd_;
+    remove_empty_folder_ = o.remove_empty_folder_;
     o.fd_ = -1;
     return *this;
   }
@@ -139,6 +149,7 @@ class OutputLock {
     ::unlink(path_.c_str());  // while held: a waiting run then locks a fresh file
     ::close(fd_);
     fd_ = -1;
+    if (remove_empty_folder_) ::rmdir(path_.parent_path().c_str());  // fails unless empty
   }
 
  private:
@@ -151,11 +162,12 @@ class OutputLock {
   }
   std::filesystem::path path_;
   int fd_ = -1;
+  bool remove_empty_folder_ = false;
 };
 
-/// The lock of a folder output (OUT/.lock).
-inline OutputLock lock_folder(const std::filesystem::path& folder) {
-  return OutputLock(folder / ".lock", folder.string());
+/// The lock of a folder output (OUT/.lock); `created`: the run made the folder (see OutputLock).
+inline OutputLock lock_folder(const std::filesystem::path& folder, bool created = false) {
+  return OutputLock(folder / ".lock", folder.string(), created);
 }
 /// The lock of a file output (FILE.lock, beside it).
 inline OutputLock lock_file(const std::filesystem::path& file) {

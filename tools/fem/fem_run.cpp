@@ -131,8 +131,9 @@ int main(int argc, char** argv) {
     // The folder checked and locked before anything in it is read or written.
     if (resuming && !std::filesystem::is_directory(out))
       throw std::runtime_error(out.string() + ": no such folder to resume");
-    femdem::cli::check_output_folder(out, kResults, resuming || args.has_flag("--overwrite"));
-    lock = femdem::cli::lock_folder(out);
+    const bool created =
+        femdem::cli::check_output_folder(out, kResults, resuming || args.has_flag("--overwrite"));
+    lock = femdem::cli::lock_folder(out, created);
     femdem::cli::check_output_folder(out, kResults, resuming || args.has_flag("--overwrite"));
     if (resuming) {
       checkpoint = read_solver_checkpoint(checkpoint_of(out));

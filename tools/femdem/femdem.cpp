@@ -167,8 +167,8 @@ int main(int argc, char** argv) {
                                "femdem run --scene S --out " + out_dir.string());
     if (writes_outputs) {
       const bool keep = args.has("--resume") || args.has_flag("--overwrite");
-      femdem::cli::check_output_folder(out_dir, results, keep);
-      lock = femdem::cli::lock_folder(out_dir);
+      const bool created = femdem::cli::check_output_folder(out_dir, results, keep);
+      lock = femdem::cli::lock_folder(out_dir, created);
       femdem::cli::check_output_folder(out_dir, results, keep);  // not filled meanwhile
     }
     if (args.has("--resume")) {

@@ -236,8 +236,9 @@ int main(int argc, char** argv) {
   try {
     const std::string out = args.get("--out");
     const std::vector<std::string> results = {"rev.xdmf", "rev.h5"};
-    femdem::cli::check_output_folder(out, results, args.has_flag("--overwrite"));
-    const femdem::cli::OutputLock lock = femdem::cli::lock_folder(out);
+    const bool created =
+        femdem::cli::check_output_folder(out, results, args.has_flag("--overwrite"));
+    const femdem::cli::OutputLock lock = femdem::cli::lock_folder(out, created);
     femdem::cli::check_output_folder(out, results, args.has_flag("--overwrite"));
     std::vector<std::string> files;
     std::stringstream list(args.required("--rev"));
