@@ -86,16 +86,22 @@ void add_weak_zone_edge_groups(fem::Mesh& mesh, const BiaxialScene& scene) {
 }
 
 // The rows of a CSV output up to `increment` (a restart drops what came after its checkpoint,
-// and a half-written last row), rewritten atomically; then opened for appending.
-// Keeps the rows up to `increment` and opens the file for appending; returns its header line.
-std::string reopen_csv(std::ofstream& out, const std::filesystem::path& path, int increment) {
+// and a half-written last row), rewritten atomically; then opened for appending. Returns its
+// header line.
+std::string reopen_csv(fem::AppendFile& out, const std::filesystem::path& path, int increment) {
   std::ifstream in(path, std::ios::binary);
   if (!in) throw std::runtime_error(path.string() + ": missing (needed to continue the run)");
   const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   fem::write_text_atomically(path, fem::csv_rows_up_to(text, increment));
-  out.open(path, std::ios::app);
-  if (!out) throw std::runtime_error(path.string() + ": cannot append");
+  out.open(path);
   return text.substr(0, text.find('\n'));
+}
+
+// A new CSV output: its header written whole (a failure leaves an earlier file as it was),
+// then opened for appending rows.
+void create_csv(fem::AppendFile& out, const std::filesystem::path& path, const char* header) {
+  fem::write_text_atomically(path, header);
+  out.open(path);
 }
 }  // namespace
 
@@ -259,7 +265,9 @@ BiaxialSummary run_biaxial(const BiaxialScene& scene, const std::filesystem::pat
     log << "restart: from the checkpoint of increment " << resume->solver.increments
         << " (t = " << resume->solver.time << ")\n";
   }
-  std::ofstream history, gauss, timing;
+  // Every row is appended whole or not at all; a failed write (a full disk) throws naming the
+  // file and the cause, the file ending with its last complete row (fem::AppendFile).
+  fem::AppendFile history, gauss, timing;
   // OUT/timing.csv: where each increment's wall time went (docs/couple.md, "Timing split").
   const char* timing_header =
       "increment,wall_s,increment_s,rev_s,dem_thread_s,tangent_thread_s,fem_s,io_s,evaluations,"
@@ -278,21 +286,18 @@ BiaxialSummary run_biaxial(const BiaxialScene& scene, const std::filesystem::pat
       count_columns = reopen_csv(timing, out_dir / "timing.csv", resume->solver.increments)
                           .find(",evaluations") != std::string::npos;
     } else {  // a run from before timing.csv existed: its rows start here
-      timing.open(out_dir / "timing.csv");
-      timing << timing_header;
+      create_csv(timing, out_dir / "timing.csv", timing_header);
     }
   } else if (placement.write_outputs) {
     // A new run: checkpoints of an earlier run in this folder are not its own.
     std::filesystem::remove_all(out_dir / "checkpoints");
-    history.open(out_dir / "history.csv");
-    gauss.open(out_dir / "gauss.csv");
-    if (!history || !gauss) throw std::runtime_error(out_dir.string() + ": cannot write outputs");
-    history << "increment,time,eps11,q_over_s2,sigma1_over_s2,sigma1,epsv,newton_iterations,cuts,"
-               "wall_s,work_macro,work_rev,hill_mandel_error,accepted_at_floor\n";
-    gauss << "increment,eps11,element,point,x,y,sigma11,sigma22,sigma12,s1,s2,cemented_fraction\n";
-    timing.open(out_dir / "timing.csv");
-    if (!timing) throw std::runtime_error(out_dir.string() + ": cannot write outputs");
-    timing << timing_header;
+    create_csv(history, out_dir / "history.csv",
+               "increment,time,eps11,q_over_s2,sigma1_over_s2,sigma1,epsv,newton_iterations,cuts,"
+               "wall_s,work_macro,work_rev,hill_mandel_error,accepted_at_floor\n");
+    create_csv(
+        gauss, out_dir / "gauss.csv",
+        "increment,eps11,element,point,x,y,sigma11,sigma22,sigma12,s1,s2,cemented_fraction\n");
+    create_csv(timing, out_dir / "timing.csv", timing_header);
   }
   const double area0 = boundary_area(mesh, Eigen::VectorXd::Zero(2 * mesh.nodes.size()));
   const auto &tl = mesh.group("corner_tl").nodes, &tr = mesh.group("corner_tr").nodes;
@@ -364,8 +369,7 @@ BiaxialSummary run_biaxial(const BiaxialScene& scene, const std::filesystem::pat
                                      iterations, cuts, w, work_macro, work_rev, hill_mandel_error);
     std::snprintf(line + length, sizeof line - length, "%s\n",
                   floor_column ? (accepted_at_floor ? ",1" : ",0") : "");
-    history << line;  // one write per row, flushed (a killed run leaves at most half a row)
-    history.flush();
+    if (history.is_open()) history.append(line);  // one write per row
     const auto& Fs = solver.deformation_gradients();
     const auto& Ps = solver.stresses();
     const auto& offsets = solver.point_offsets();
@@ -384,8 +388,7 @@ BiaxialSummary run_biaxial(const BiaxialScene& scene, const std::filesystem::pat
                       sigma(0, 1), eig.eigenvalues()(1), eig.eigenvalues()(0), cemented[q]);
         rows += line;
       }
-    gauss << rows;
-    gauss.flush();
+    if (gauss.is_open()) gauss.append(rows);
     if (increment > 0) {
       std::snprintf(line, sizeof line,
                     "increment %3d  eps11 %.5f  q/s2 %8.4f  epsv %+.5f  newton %2d  cuts %d  "
@@ -433,7 +436,11 @@ BiaxialSummary run_biaxial(const BiaxialScene& scene, const std::filesystem::pat
     c.newton_iterations = summary.newton_iterations;
     c.secant_off = scene.secant_tangent == BiaxialScene::Secant::before_peak && !secant_on;
     c.wall_s = wall();
-    if (placement.write_outputs) write_checkpoint(out_dir, c);
+    if (placement.write_outputs) {
+      // The rows of the checkpointed increment on disk first: a resume keeps the rows up to it.
+      for (fem::AppendFile* csv : {&history, &gauss, &timing}) csv->sync();
+      write_checkpoint(out_dir, c);
+    }
     checkpointed = c.solver.increments;
   };
   auto interrupted = [&] {
@@ -479,12 +486,11 @@ BiaxialSummary run_biaxial(const BiaxialScene& scene, const std::filesystem::pat
                     row_time, increment_s, rev_s, now.dem_thread_s - last_timing.dem_thread_s,
                     now.tangent_thread_s - last_timing.tangent_thread_s, increment_s - rev_s - io_s,
                     io_s);
-      timing << line;
+      std::string row = line;
       if (count_columns)
-        timing << ',' << (now.evaluations - last_timing.evaluations) << ','
-               << (now.dem_steps - last_timing.dem_steps);
-      timing << '\n';
-      timing.flush();
+        row += ',' + std::to_string(now.evaluations - last_timing.evaluations) + ',' +
+               std::to_string(now.dem_steps - last_timing.dem_steps);
+      if (timing.is_open()) timing.append(row + '\n');
       last_timing = now;
       last_row_time = row_time;
       const bool stop = control.stop_requested && control.stop_requested();
@@ -509,6 +515,7 @@ BiaxialSummary run_biaxial(const BiaxialScene& scene, const std::filesystem::pat
     throw;
   }
   if (fields) fields->finish();
+  for (fem::AppendFile* csv : {&history, &gauss, &timing}) csv->close();  // fsync'ed, checked
 
   // 5. The final REVs of the Gauss points with the lowest and the highest cemented fraction
   //    (in the band / outside it: the points of Fig. 7), for pictures of a Gauss-point REV.

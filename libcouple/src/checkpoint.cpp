@@ -6,6 +6,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <fstream>
+#include <iostream>
 #include <sstream>
 #include <stdexcept>
 
@@ -172,7 +173,14 @@ void write_checkpoint(const std::filesystem::path& out_dir, const Checkpoint& c)
   }
   maybe_die(count, "manifest");
   const std::optional<Manifest> previous = read_manifest(out_dir);
-  write_manifest(out_dir, {name, s.increments, false});
+  try {
+    write_manifest(out_dir, {name, s.increments, false});
+  } catch (...) {
+    // The manifest still names the previous checkpoint: the new file is nobody's (unless it
+    // replaced the previous one itself, a rerun of the same increment).
+    if (!previous || previous->latest != name) std::filesystem::remove(folder / name);
+    throw;
+  }
   // Keep the new checkpoint and the one before it; everything else goes (older checkpoints and
   // temporary files of interrupted writes).
   for (const auto& entry : std::filesystem::directory_iterator(folder)) {
@@ -182,10 +190,12 @@ void write_checkpoint(const std::filesystem::path& out_dir, const Checkpoint& c)
   }
 }
 
-std::optional<Checkpoint> read_latest_checkpoint(const std::filesystem::path& out_dir) {
-  const std::optional<Manifest> manifest = read_manifest(out_dir);
-  if (!manifest) return std::nullopt;
-  const h5::Reader r(folder_of(out_dir) / manifest->latest, kCheckpointFormat, kCheckpointVersion);
+namespace {
+
+// The checkpoint in `path`, which must be of `increment`; throws std::runtime_error naming the
+// file when it is unreadable, of another format or version, or inconsistent.
+Checkpoint read_checkpoint_file(const std::filesystem::path& path, int increment) {
+  const h5::Reader r(path, kCheckpointFormat, kCheckpointVersion);
   Checkpoint c;
   fem::SolverState& s = c.solver;
   c.scene_text = r.string_attribute("scene_text");
@@ -197,9 +207,9 @@ std::optional<Checkpoint> read_latest_checkpoint(const std::filesystem::path& ou
   c.secant_off = r.has_attribute("secant_off") && r.attribute("secant_off") != 0.0;
   s.time = r.attribute("time");
   s.increments = static_cast<int>(count_attribute(r, "increments", 1e9));
-  if (s.increments != manifest->increment)
+  if (s.increments != increment)
     throw std::runtime_error(r.path().string() + ": increment " + std::to_string(s.increments) +
-                             ", the manifest says " + std::to_string(manifest->increment));
+                             ", expected " + std::to_string(increment));
   const std::size_t n_unknowns = count_attribute(r, "n_unknowns", 1e9);
   const std::size_t n_points = count_attribute(r, "n_points", 1e9);
   s.solution = get_vector(r, "solution", n_unknowns);
@@ -235,6 +245,54 @@ std::optional<Checkpoint> read_latest_checkpoint(const std::filesystem::path& ou
   if (!std::isfinite(c.wall_s) || !std::isfinite(s.time) || !std::isfinite(s.predictor_dt))
     throw std::runtime_error(r.path().string() + ": non-finite time");
   return c;
+}
+
+// The newest checkpoint file of the folder before `increment` (write_checkpoint keeps one):
+// its increment, or -1.
+int previous_checkpoint(const std::filesystem::path& out_dir, int increment) {
+  int found = -1;
+  std::error_code ec;
+  for (const auto& entry : std::filesystem::directory_iterator(folder_of(out_dir), ec)) {
+    const std::string name = entry.path().filename().string();
+    int n = -1;
+    char tail = 0;
+    if (std::sscanf(name.c_str(), "%d.h%c", &n, &tail) == 2 && name == file_name(n) &&
+        n < increment && n > found)
+      found = n;
+  }
+  return found;
+}
+
+}  // namespace
+
+std::optional<Checkpoint> read_latest_checkpoint(const std::filesystem::path& out_dir) {
+  const std::optional<Manifest> manifest = read_manifest(out_dir);
+  if (!manifest) return std::nullopt;
+  const std::filesystem::path latest = folder_of(out_dir) / manifest->latest;
+  try {
+    return read_checkpoint_file(latest, manifest->increment);
+  } catch (const std::exception& unreadable) {
+    // A damaged latest checkpoint (truncated, overwritten): the previous one is kept for this.
+    const int increment = previous_checkpoint(out_dir, manifest->increment);
+    if (increment < 0)
+      throw std::runtime_error(std::string(unreadable.what()) + " (no earlier checkpoint in " +
+                               folder_of(out_dir).string() + " to fall back to)");
+    const std::filesystem::path previous = folder_of(out_dir) / file_name(increment);
+    std::optional<Checkpoint> c;
+    try {
+      c = read_checkpoint_file(previous, increment);
+    } catch (const std::exception& also) {
+      throw std::runtime_error(std::string(unreadable.what()) +
+                               "; the previous checkpoint is unreadable too: " + also.what());
+    }
+    std::cerr << "warning: the latest checkpoint is unreadable: " << unreadable.what()
+              << "\nwarning: resuming from the previous checkpoint, " << previous.string()
+              << " (increment " << increment << ")\n";
+    // The manifest names the one used: the next checkpoint keeps it as its previous one, and
+    // its clean-up removes the damaged file (if the new one did not replace it).
+    write_manifest(out_dir, {file_name(increment), increment, false});
+    return c;
+  }
 }
 
 void mark_run_complete(const std::filesystem::path& out_dir) {

@@ -2,8 +2,6 @@
 
 #include "femdem/fem/results.hpp"
 
-#include <unistd.h>
-
 #include <stdexcept>
 
 namespace femdem::couple::h5 {
@@ -119,69 +117,55 @@ std::vector<std::uint64_t> Reader::uint64s(const char* name, std::size_t count) 
 }
 
 Writer::Writer(const std::filesystem::path& path, const std::string& format, int version)
-    : path_(path), temporary_(path.string() + ".tmp." + std::to_string(::getpid())) {
-  file_ = H5Fcreate(temporary_.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
-  if (file_ < 0) throw error(temporary_, "cannot create");
+    : path_(path) {
   string_attribute("format", format);
   attribute("version", version);
 }
 
-Writer::~Writer() {
-  if (file_ >= 0) H5Fclose(file_);
-  if (!committed_) std::filesystem::remove(temporary_);
-}
-
 void Writer::attribute(const char* name, double value) {
   Handle space(H5Screate(H5S_SCALAR), H5Sclose);
-  Handle a(H5Acreate2(file_, name, H5T_NATIVE_DOUBLE, space.get(), H5P_DEFAULT, H5P_DEFAULT),
+  Handle a(H5Acreate2(file_.id(), name, H5T_NATIVE_DOUBLE, space.get(), H5P_DEFAULT, H5P_DEFAULT),
            H5Aclose);
   if (!a.valid() || H5Awrite(a.get(), H5T_NATIVE_DOUBLE, &value) < 0)
-    throw error(temporary_, std::string("cannot write attribute ") + name);
+    throw error(path_, std::string("cannot write attribute ") + name);
 }
 
 void Writer::string_attribute(const char* name, const std::string& value) {
   Handle space(H5Screate(H5S_SCALAR), H5Sclose);
   Handle type(H5Tcopy(H5T_C_S1), H5Tclose);
   H5Tset_size(type.get(), std::max<std::size_t>(1, value.size()));
-  Handle a(H5Acreate2(file_, name, type.get(), space.get(), H5P_DEFAULT, H5P_DEFAULT), H5Aclose);
+  Handle a(H5Acreate2(file_.id(), name, type.get(), space.get(), H5P_DEFAULT, H5P_DEFAULT),
+           H5Aclose);
   const std::string padded = value.empty() ? std::string(1, '\0') : value;
   if (!a.valid() || H5Awrite(a.get(), type.get(), padded.data()) < 0)
-    throw error(temporary_, std::string("cannot write attribute ") + name);
+    throw error(path_, std::string("cannot write attribute ") + name);
 }
 
 void Writer::doubles(const char* name, std::span<const double> data, std::size_t rows,
                      std::size_t columns) {
   const hsize_t dims[2] = {rows, columns};
   Handle space(H5Screate_simple(columns > 0 ? 2 : 1, dims, nullptr), H5Sclose);
-  Handle set(H5Dcreate2(file_, name, H5T_NATIVE_DOUBLE, space.get(), H5P_DEFAULT, H5P_DEFAULT,
+  Handle set(H5Dcreate2(file_.id(), name, H5T_NATIVE_DOUBLE, space.get(), H5P_DEFAULT, H5P_DEFAULT,
                         H5P_DEFAULT),
              H5Dclose);
   if (!set.valid() || (!data.empty() && H5Dwrite(set.get(), H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL,
                                                  H5P_DEFAULT, data.data()) < 0))
-    throw error(temporary_, std::string("cannot write dataset ") + name);
+    throw error(path_, std::string("cannot write dataset ") + name);
 }
 
 void Writer::uint64s(const char* name, const std::vector<std::uint64_t>& data) {
   const hsize_t count = data.size();
   Handle space(H5Screate_simple(1, &count, nullptr), H5Sclose);
-  Handle set(H5Dcreate2(file_, name, H5T_NATIVE_UINT64, space.get(), H5P_DEFAULT, H5P_DEFAULT,
+  Handle set(H5Dcreate2(file_.id(), name, H5T_NATIVE_UINT64, space.get(), H5P_DEFAULT, H5P_DEFAULT,
                         H5P_DEFAULT),
              H5Dclose);
   if (!set.valid() || (!data.empty() && H5Dwrite(set.get(), H5T_NATIVE_UINT64, H5S_ALL, H5S_ALL,
                                                  H5P_DEFAULT, data.data()) < 0))
-    throw error(temporary_, std::string("cannot write dataset ") + name);
+    throw error(path_, std::string("cannot write dataset ") + name);
 }
 
 void Writer::commit() {
-  if (H5Fclose(file_) < 0) {
-    file_ = -1;
-    throw error(temporary_, "cannot close");
-  }
-  file_ = -1;
-  // fsync before the rename: a crash never leaves a complete-looking but empty file.
-  fem::sync_file(temporary_);
-  std::filesystem::rename(temporary_, path_);
-  committed_ = true;
-}
+  file_.commit(path_);
+}  // fem::Error is a std::runtime_error
 
 }  // namespace femdem::couple::h5

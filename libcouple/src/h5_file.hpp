@@ -1,6 +1,7 @@
 #pragma once
 // Small private HDF5 helpers of libcouple's exchange files: RAII handles, 1D/2D double and
-// uint64 datasets, scalar attributes, and the atomic write (temporary name, fsync, rename).
+// uint64 datasets, scalar attributes, and the atomic write (built in memory, then written
+// under a temporary name, fsynced, renamed: fem::H5MemoryFile).
 #include <hdf5.h>
 
 #include <cstdint>
@@ -8,6 +9,8 @@
 #include <span>
 #include <string>
 #include <vector>
+
+#include "femdem/fem/h5_memory_file.hpp"
 
 namespace femdem::couple::h5 {
 
@@ -47,12 +50,13 @@ class Reader {
   Handle file_;
 };
 
-/// A file written under a temporary name and renamed by commit() (atomic for readers: an
-/// exchange file that exists is complete).
+/// A file built in memory and written by commit() under a temporary name, fsynced and renamed
+/// (atomic for readers: an exchange file that exists is complete). Nothing reaches the disk
+/// before commit(); a Writer destroyed without it leaves nothing behind. commit() throws
+/// std::runtime_error "PATH: cannot write: CAUSE" and leaves an existing PATH as it was.
 class Writer {
  public:
   Writer(const std::filesystem::path& path, const std::string& format, int version);
-  ~Writer();
   void attribute(const char* name, double value);
   void string_attribute(const char* name, const std::string& value);
   void doubles(const char* name, std::span<const double> data, std::size_t rows,
@@ -61,9 +65,8 @@ class Writer {
   void commit();
 
  private:
-  std::filesystem::path path_, temporary_;
-  hid_t file_ = -1;
-  bool committed_ = false;
+  std::filesystem::path path_;
+  fem::H5MemoryFile file_;
 };
 
 }  // namespace femdem::couple::h5

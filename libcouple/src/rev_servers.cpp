@@ -11,11 +11,11 @@
 #include <vector>
 
 #include <chrono>
-#include <fstream>
 #include <stdexcept>
 #include <thread>
 
 #include "femdem/couple/file_exchange.hpp"
+#include "femdem/fem/atomic_file.hpp"
 
 extern char** environ;
 
@@ -49,11 +49,7 @@ void RevServers::ensure_started() {
   // names another (a run killed without its servers, then started again in the same folder).
   session_ = std::to_string(getpid()) + "-" +
              std::to_string(std::chrono::steady_clock::now().time_since_epoch().count());
-  {
-    const std::filesystem::path temporary = directory_ / "session.tmp";
-    std::ofstream(temporary) << session_ << "\n";
-    std::filesystem::rename(temporary, directory_ / "session");
-  }
+  fem::write_text_atomically(directory_ / "session", session_ + "\n");  // checked
   posix_spawnattr_t attributes;
   posix_spawnattr_init(&attributes);
   posix_spawnattr_setflags(&attributes, POSIX_SPAWN_SETPGROUP);
@@ -99,7 +95,11 @@ RevServers::~RevServers() {
   // The servers look for the stop file every millisecond between requests; a server busy with
   // an evaluation (a failed run stopping mid-request) finishes it first. Ended by a signal to
   // the group after a minute.
-  std::ofstream(directory_ / "stop") << "the FEM process ended\n";
+  try {
+    fem::write_text_atomically(directory_ / "stop", "the FEM process ended\n");
+  } catch (const std::exception&) {
+    // No stop file (a full disk): the servers are ended by the signal below.
+  }
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
   int status = 0;
   while (waitpid(pid_, &status, WNOHANG) == 0) {

@@ -1,15 +1,14 @@
 #include "femdem/dem/rev_io.hpp"
 
 #include <hdf5.h>
-#include <unistd.h>
 
 #include <cmath>
 #include <cstdio>
-#include <fcntl.h>
 #include <string>
 #include <utility>
 #include <vector>
 
+#include "femdem/dem/atomic_file.hpp"
 #include "femdem/dem/error.hpp"
 
 namespace femdem::dem {
@@ -117,7 +116,8 @@ void write_string_attribute(hid_t location, const char* name, const std::string&
   Handle attribute(H5Acreate2(location, name, type.get(), space.get(), H5P_DEFAULT, H5P_DEFAULT),
                    H5Aclose);
   const std::string stored = value.empty() ? std::string(1, '\0') : value;
-  H5Awrite(attribute.get(), type.get(), stored.data());
+  if (!attribute.valid() || H5Awrite(attribute.get(), type.get(), stored.data()) < 0)
+    throw DemError(std::string("HDF5: cannot write attribute '") + name + "'");
 }
 
 // One value: an attribute of another shape would overflow the buffer it is read into.
@@ -144,7 +144,8 @@ void write_int_attribute(hid_t location, const char* name, int value) {
   Handle space(H5Screate(H5S_SCALAR), H5Sclose);
   Handle attribute(
       H5Acreate2(location, name, H5T_NATIVE_INT, space.get(), H5P_DEFAULT, H5P_DEFAULT), H5Aclose);
-  H5Awrite(attribute.get(), H5T_NATIVE_INT, &value);
+  if (!attribute.valid() || H5Awrite(attribute.get(), H5T_NATIVE_INT, &value) < 0)
+    throw DemError(std::string("HDF5: cannot write attribute '") + name + "'");
 }
 
 int read_int_attribute(hid_t location, const char* name, const std::string& where) {
@@ -315,26 +316,43 @@ RevState read_rev_state(long long location_id, const std::string& where) {
   return s;
 }
 
+namespace {
+
+// The file is built in memory (HDF5's core driver, no backing store) and written by
+// write_file_atomically: HDF5 never writes to the disk itself. A failed H5Fclose on a full disk
+// leaves HDF5 1.10 with a half-destroyed file that its exit handler then closes again (a
+// segfault at exit), and its writes report no cause; here every disk write is checked by us.
+std::string rev_file_image(const RevState& state, const std::string& config_yaml) {
+  Handle access(H5Pcreate(H5P_FILE_ACCESS), H5Pclose);
+  if (!access.valid() || H5Pset_fapl_core(access.get(), 1 << 20, 0) < 0)
+    throw DemError("HDF5: cannot set up an in-memory file");
+  std::string image;
+  {
+    Handle file(H5Fcreate("rev-in-memory.h5", H5F_ACC_TRUNC, H5P_DEFAULT, access.get()), H5Fclose);
+    if (!file.valid()) throw DemError("HDF5: cannot create an in-memory file");
+    {
+      Handle group(H5Gcreate2(file.get(), "rev", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Gclose);
+      if (!group.valid()) throw DemError("HDF5: cannot create group '/rev'");
+      write_rev_state(group.get(), state);
+      write_string_attribute(group.get(), "config", config_yaml);
+    }
+    // Flushed first: the image holds the superblock as last written (end of file included).
+    if (H5Fflush(file.get(), H5F_SCOPE_GLOBAL) < 0) throw DemError("HDF5: cannot flush");
+    const ssize_t size = H5Fget_file_image(file.get(), nullptr, 0);
+    if (size > 0) {
+      image.resize(static_cast<std::size_t>(size));
+      if (H5Fget_file_image(file.get(), image.data(), image.size()) != size) image.clear();
+    }
+    if (image.empty()) throw DemError("HDF5: cannot get the in-memory file's image");
+  }
+  return image;
+}
+
+}  // namespace
+
 void save_rev(const std::string& path, const RevState& state, const std::string& config_yaml) {
   static QuietHdf5 quiet;
-  const std::string temporary = path + ".tmp." + std::to_string(::getpid());
-  {
-    Handle file(H5Fcreate(temporary.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT), H5Fclose);
-    if (!file.valid()) throw DemError(path + ": cannot create file");
-    Handle group(H5Gcreate2(file.get(), "rev", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Gclose);
-    write_rev_state(group.get(), state);
-    write_string_attribute(group.get(), "config", config_yaml);
-    H5Fflush(file.get(), H5F_SCOPE_GLOBAL);
-  }
-  const int fd = ::open(temporary.c_str(), O_RDONLY);
-  if (fd >= 0) {
-    ::fsync(fd);
-    ::close(fd);
-  }
-  if (std::rename(temporary.c_str(), path.c_str()) != 0) {
-    std::remove(temporary.c_str());
-    throw DemError(path + ": cannot rename the temporary file into place");
-  }
+  write_file_atomically(path, rev_file_image(state, config_yaml));
 }
 
 RevState load_rev(const std::string& path, std::string* config_yaml) {

@@ -11,6 +11,7 @@
 #include <iomanip>
 #include <sstream>
 
+#include "femdem/fem/h5_memory_file.hpp"
 #include "femdem/fem/results.hpp"
 
 namespace femdem::fem {
@@ -37,52 +38,74 @@ Mat2 cauchy_stress(const Mat2& F, const Mat2& P, Kinematics kinematics) {
 
 namespace {
 
+// RAII for HDF5 ids: every id is closed on every path, an exception included.
+class Handle {
+ public:
+  Handle(hid_t id, herr_t (*close)(hid_t)) : id_(id), close_(close) {}
+  ~Handle() {
+    if (id_ >= 0) close_(id_);
+  }
+  Handle(const Handle&) = delete;
+  Handle& operator=(const Handle&) = delete;
+  hid_t get() const { return id_; }
+  bool valid() const { return id_ >= 0; }
+
+ private:
+  hid_t id_;
+  herr_t (*close_)(hid_t);
+};
+
 void check(herr_t status, const std::string& what) {
   if (status < 0) throw Error("HDF5 error while writing " + what);
 }
 
+template <typename T>
+void write_dataset(hid_t loc, const std::string& name, hid_t type, const std::vector<T>& data,
+                   hsize_t rows, hsize_t cols) {
+  const hsize_t dims[2] = {rows, cols};
+  Handle space(H5Screate_simple(cols == 1 ? 1 : 2, dims, nullptr), H5Sclose);
+  Handle set(
+      H5Dcreate2(loc, name.c_str(), type, space.get(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT),
+      H5Dclose);
+  if (!set.valid()) throw Error("HDF5: cannot create dataset " + name);
+  if (!data.empty())
+    check(H5Dwrite(set.get(), type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data.data()), name);
+}
+
 void write_matrix(hid_t loc, const std::string& name, const std::vector<double>& data, hsize_t rows,
                   hsize_t cols) {
-  hsize_t dims[2] = {rows, cols};
-  const hid_t space = H5Screate_simple(cols == 1 ? 1 : 2, dims, nullptr);
-  const hid_t set = H5Dcreate2(loc, name.c_str(), H5T_NATIVE_DOUBLE, space, H5P_DEFAULT,
-                               H5P_DEFAULT, H5P_DEFAULT);
-  if (set < 0) throw Error("HDF5: cannot create dataset " + name);
-  check(H5Dwrite(set, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, data.data()), name);
-  H5Dclose(set);
-  H5Sclose(space);
+  write_dataset(loc, name, H5T_NATIVE_DOUBLE, data, rows, cols);
 }
 
 void write_ints(hid_t loc, const std::string& name, const std::vector<long long>& data,
                 hsize_t rows, hsize_t cols) {
-  hsize_t dims[2] = {rows, cols};
-  const hid_t space = H5Screate_simple(cols == 1 ? 1 : 2, dims, nullptr);
-  const hid_t set =
-      H5Dcreate2(loc, name.c_str(), H5T_NATIVE_LLONG, space, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
-  if (set < 0) throw Error("HDF5: cannot create dataset " + name);
-  check(H5Dwrite(set, H5T_NATIVE_LLONG, H5S_ALL, H5S_ALL, H5P_DEFAULT, data.data()), name);
-  H5Dclose(set);
-  H5Sclose(space);
+  write_dataset(loc, name, H5T_NATIVE_LLONG, data, rows, cols);
 }
 
 void write_attribute(hid_t loc, const std::string& name, double value) {
-  const hid_t space = H5Screate(H5S_SCALAR);
-  const hid_t attr =
-      H5Acreate2(loc, name.c_str(), H5T_NATIVE_DOUBLE, space, H5P_DEFAULT, H5P_DEFAULT);
-  check(H5Awrite(attr, H5T_NATIVE_DOUBLE, &value), name);
-  H5Aclose(attr);
-  H5Sclose(space);
+  Handle space(H5Screate(H5S_SCALAR), H5Sclose);
+  Handle attr(
+      H5Acreate2(loc, name.c_str(), H5T_NATIVE_DOUBLE, space.get(), H5P_DEFAULT, H5P_DEFAULT),
+      H5Aclose);
+  if (!attr.valid()) throw Error("HDF5: cannot create attribute " + name);
+  check(H5Awrite(attr.get(), H5T_NATIVE_DOUBLE, &value), name);
 }
 
 void write_attribute(hid_t loc, const std::string& name, const std::string& value) {
-  const hid_t type = H5Tcopy(H5T_C_S1);
-  H5Tset_size(type, value.size() + 1);
-  const hid_t space = H5Screate(H5S_SCALAR);
-  const hid_t attr = H5Acreate2(loc, name.c_str(), type, space, H5P_DEFAULT, H5P_DEFAULT);
-  check(H5Awrite(attr, type, value.c_str()), name);
-  H5Aclose(attr);
-  H5Sclose(space);
-  H5Tclose(type);
+  Handle type(H5Tcopy(H5T_C_S1), H5Tclose);
+  check(H5Tset_size(type.get(), value.size() + 1), name);
+  Handle space(H5Screate(H5S_SCALAR), H5Sclose);
+  Handle attr(H5Acreate2(loc, name.c_str(), type.get(), space.get(), H5P_DEFAULT, H5P_DEFAULT),
+              H5Aclose);
+  if (!attr.valid()) throw Error("HDF5: cannot create attribute " + name);
+  check(H5Awrite(attr.get(), type.get(), value.c_str()), name);
+}
+
+// A group that closes itself.
+Handle make_group(hid_t loc, const std::string& name) {
+  const hid_t id = H5Gcreate2(loc, name.c_str(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+  if (id < 0) throw Error("HDF5: cannot create group " + name);
+  return Handle(id, H5Gclose);
 }
 
 const char* xdmf_topology(ElementType t) {
@@ -95,17 +118,6 @@ const char* xdmf_topology(ElementType t) {
       return "Triangle_6";
   }
   return "";
-}
-
-// Closes the file, flushes it to disk and renames it into place: a file under its final name is
-// always complete, whatever moment the process is killed at.
-void commit_file(hid_t file, const std::filesystem::path& temporary,
-                 const std::filesystem::path& path) {
-  if (H5Fclose(file) < 0) throw Error("HDF5: cannot close " + temporary.string());
-  sync_file(temporary);
-  std::error_code ec;
-  std::filesystem::rename(temporary, path, ec);
-  if (ec) throw Error("cannot rename " + temporary.string() + ": " + ec.message());
 }
 
 std::string increment_name(int increment) {
@@ -126,28 +138,6 @@ hid_t open_quietly(const std::filesystem::path& path) {
 }
 
 }  // namespace
-
-void sync_file(const std::filesystem::path& path) {
-  const int fd = ::open(path.c_str(), O_RDONLY);
-  if (fd < 0) throw Error("cannot open " + path.string() + " to flush it to disk");
-  const int status = ::fsync(fd);
-  ::close(fd);
-  if (status != 0) throw Error("cannot flush " + path.string() + " to disk");
-}
-
-void write_text_atomically(const std::filesystem::path& path, const std::string& text) {
-  const std::filesystem::path temporary = path.string() + ".tmp";
-  {
-    std::ofstream out(temporary, std::ios::binary | std::ios::trunc);
-    out << text;
-    out.flush();
-    if (!out) throw Error("cannot write " + temporary.string());
-  }
-  sync_file(temporary);
-  std::error_code ec;
-  std::filesystem::rename(temporary, path, ec);
-  if (ec) throw Error("cannot rename " + temporary.string() + ": " + ec.message());
-}
 
 std::string csv_rows_up_to(const std::string& text, int last_increment) {
   std::string kept;
@@ -173,7 +163,7 @@ std::string csv_rows_up_to(const std::string& text, int last_increment) {
 struct ResultsWriter::Impl {
   std::filesystem::path folder;
   std::vector<std::string> groups;
-  std::ofstream csv;
+  AppendFile csv;
   std::vector<std::pair<int, double>> written;  // increment, time
   std::vector<std::string> cell_fields;
   std::size_t n_nodes = 0, n_elements = 0, nodes_per_element = 0;
@@ -261,9 +251,7 @@ ResultsWriter::ResultsWriter(const std::filesystem::path& folder, const StaticSo
     if (kept.empty()) kept = header;
   }
   write_text_atomically(folder / "history.csv", kept);
-  m.csv.open(folder / "history.csv", std::ios::app);
-  if (!m.csv) throw Error("cannot append to " + (folder / "history.csv").string());
-  m.csv << std::setprecision(12);
+  m.csv.open(folder / "history.csv");
 
   // Increment files: a restart keeps those up to its increment; a new run starts empty.
   for (const auto& entry : std::filesystem::directory_iterator(m.increments_folder())) {
@@ -273,14 +261,13 @@ ResultsWriter::ResultsWriter(const std::filesystem::path& folder, const StaticSo
     const bool data = std::sscanf(name.c_str(), "%d.h%c", &increment, &tail) == 2 &&
                       name == increment_name(increment) + ".h5";
     if (data && resume_after >= 0 && increment <= resume_after) {
-      const hid_t f = open_quietly(entry.path());
-      if (f < 0) throw Error(entry.path().string() + ": not a readable HDF5 file");
+      const Handle f(open_quietly(entry.path()), H5Fclose);
+      if (!f.valid()) throw Error(entry.path().string() + ": not a readable HDF5 file");
       double time = 0.0;
       const std::string group = "/increments/" + increment_name(increment);
-      const hid_t a = H5Aopen_by_name(f, group.c_str(), "time", H5P_DEFAULT, H5P_DEFAULT);
-      const bool ok = a >= 0 && H5Aread(a, H5T_NATIVE_DOUBLE, &time) >= 0;
-      if (a >= 0) H5Aclose(a);
-      H5Fclose(f);
+      const Handle a(H5Aopen_by_name(f.get(), group.c_str(), "time", H5P_DEFAULT, H5P_DEFAULT),
+                     H5Aclose);
+      const bool ok = a.valid() && H5Aread(a.get(), H5T_NATIVE_DOUBLE, &time) >= 0;
       if (!ok) throw Error(entry.path().string() + ": no time attribute in " + group);
       m.written.push_back({increment, time});
     } else {
@@ -290,50 +277,52 @@ ResultsWriter::ResultsWriter(const std::filesystem::path& folder, const StaticSo
   std::sort(m.written.begin(), m.written.end());
 
   // Mesh and Gauss-point addressing, once.
-  const std::filesystem::path mesh_tmp = m.mesh_file().string() + ".tmp";
-  const hid_t h5 = H5Fcreate(mesh_tmp.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
-  if (h5 < 0) throw Error("cannot create " + mesh_tmp.string());
-  const hid_t g = H5Gcreate2(h5, "mesh", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
-  std::vector<double> xy;
-  for (const auto& x : mesh.nodes) {
-    xy.push_back(x(0));
-    xy.push_back(x(1));
-  }
-  write_matrix(g, "nodes", xy, m.n_nodes, 2);
-  std::vector<long long> ids(mesh.node_ids.begin(), mesh.node_ids.end());
-  write_ints(g, "node_ids", ids, m.n_nodes, 1);
-  std::vector<long long> eids, conn;
-  for (const auto& el : mesh.elements) {
-    eids.push_back(static_cast<long long>(el.id));
-    if (m.single_type) conn.insert(conn.end(), el.nodes.begin(), el.nodes.end());
-  }
-  write_ints(g, "element_ids", eids, m.n_elements, 1);
-  if (m.single_type) {
-    write_ints(g, "connectivity", conn, m.n_elements, m.nodes_per_element);
-    write_attribute(g, "element_type", to_string(m.type));
-  }
-  H5Gclose(g);
-  // Gauss-point addressing: (element id, point index) and reference position.
-  const hid_t gp = H5Gcreate2(h5, "gauss", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
-  const auto& off = solver.point_offsets();
-  std::vector<long long> pe, pq;
-  std::vector<double> pos;
-  for (std::size_t e = 0; e < m.n_elements; ++e)
-    for (std::size_t p = off[e]; p < off[e + 1]; ++p) {
-      pe.push_back(static_cast<long long>(mesh.elements[e].id));
-      pq.push_back(static_cast<long long>(p - off[e]));
-      const Vec2 x = solver.point_position(p);
-      pos.push_back(x(0));
-      pos.push_back(x(1));
+  H5MemoryFile h5;
+  {
+    const Handle mesh_group = make_group(h5.id(), "mesh");
+    const hid_t g = mesh_group.get();
+    std::vector<double> xy;
+    for (const auto& x : mesh.nodes) {
+      xy.push_back(x(0));
+      xy.push_back(x(1));
     }
-  write_ints(gp, "element_id", pe, pe.size(), 1);
-  write_ints(gp, "point_index", pq, pq.size(), 1);
-  write_matrix(gp, "position", pos, pe.size(), 2);
-  write_attribute(gp, "strain_measure",
-                  solver.kinematics() == Kinematics::large ? "Green-Lagrange E = (F^T F - I)/2"
-                                                           : "linear sym(F - I)");
-  H5Gclose(gp);
-  commit_file(h5, mesh_tmp, m.mesh_file());
+    write_matrix(g, "nodes", xy, m.n_nodes, 2);
+    std::vector<long long> ids(mesh.node_ids.begin(), mesh.node_ids.end());
+    write_ints(g, "node_ids", ids, m.n_nodes, 1);
+    std::vector<long long> eids, conn;
+    for (const auto& el : mesh.elements) {
+      eids.push_back(static_cast<long long>(el.id));
+      if (m.single_type) conn.insert(conn.end(), el.nodes.begin(), el.nodes.end());
+    }
+    write_ints(g, "element_ids", eids, m.n_elements, 1);
+    if (m.single_type) {
+      write_ints(g, "connectivity", conn, m.n_elements, m.nodes_per_element);
+      write_attribute(g, "element_type", to_string(m.type));
+    }
+  }
+  // Gauss-point addressing: (element id, point index) and reference position.
+  {
+    const Handle gauss_group = make_group(h5.id(), "gauss");
+    const hid_t gp = gauss_group.get();
+    const auto& off = solver.point_offsets();
+    std::vector<long long> pe, pq;
+    std::vector<double> pos;
+    for (std::size_t e = 0; e < m.n_elements; ++e)
+      for (std::size_t p = off[e]; p < off[e + 1]; ++p) {
+        pe.push_back(static_cast<long long>(mesh.elements[e].id));
+        pq.push_back(static_cast<long long>(p - off[e]));
+        const Vec2 x = solver.point_position(p);
+        pos.push_back(x(0));
+        pos.push_back(x(1));
+      }
+    write_ints(gp, "element_id", pe, pe.size(), 1);
+    write_ints(gp, "point_index", pq, pq.size(), 1);
+    write_matrix(gp, "position", pos, pe.size(), 2);
+    write_attribute(gp, "strain_measure",
+                    solver.kinematics() == Kinematics::large ? "Green-Lagrange E = (F^T F - I)/2"
+                                                             : "linear sym(F - I)");
+  }
+  h5.commit(m.mesh_file());
   m.write_xdmf([&](int increment) { return m.running_file(increment); });
 }
 
@@ -352,74 +341,71 @@ void ResultsWriter::write_increment(const StaticSolver& solver, const IncrementR
     row << "," << f(0) << "," << f(1) << "," << u(0) << "," << u(1);
   }
   row << "\n";
-  m.csv << row.str();
-  m.csv.flush();
+  m.csv.append(row.str());
   if (!fields) return;
   const std::filesystem::path path = m.increment_file(report.increment);
-  const std::filesystem::path temporary = path.string() + ".tmp";
-  const hid_t h5 = H5Fcreate(temporary.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
-  if (h5 < 0) throw Error("cannot create " + temporary.string());
-  const hid_t top = H5Gcreate2(h5, "increments", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
-  const hid_t g = H5Gcreate2(top, increment_name(report.increment).c_str(), H5P_DEFAULT,
-                             H5P_DEFAULT, H5P_DEFAULT);
-  write_attribute(g, "time", report.time);
-  write_attribute(g, "newton_iterations", static_cast<double>(report.iterations));
-  const auto& u = solver.displacement();
-  std::vector<double> uv(u.data(), u.data() + u.size());
-  write_matrix(g, "displacement", uv, m.n_nodes, 2);
-  const auto& F = solver.deformation_gradients();
-  const auto& P = solver.stresses();
-  const auto& off = solver.point_offsets();
-  const std::size_t np = F.size();
-  std::vector<double> sig(3 * np), Fv(4 * np), Pv(4 * np), vol(np), j2(np);
-  for (std::size_t p = 0; p < np; ++p) {
-    const Mat2 s = cauchy_stress(F[p], P[p], solver.kinematics());
-    sig[3 * p] = s(0, 0);
-    sig[3 * p + 1] = s(1, 1);
-    sig[3 * p + 2] = s(0, 1);
-    for (int k = 0; k < 4; ++k) {
-      Fv[4 * p + k] = F[p](k / 2, k % 2);
-      Pv[4 * p + k] = P[p](k / 2, k % 2);
+  H5MemoryFile h5;
+  {
+    const Handle top = make_group(h5.id(), "increments");
+    const Handle increment_group = make_group(top.get(), increment_name(report.increment));
+    const hid_t g = increment_group.get();
+    write_attribute(g, "time", report.time);
+    write_attribute(g, "newton_iterations", static_cast<double>(report.iterations));
+    const auto& u = solver.displacement();
+    std::vector<double> uv(u.data(), u.data() + u.size());
+    write_matrix(g, "displacement", uv, m.n_nodes, 2);
+    const auto& F = solver.deformation_gradients();
+    const auto& P = solver.stresses();
+    const auto& off = solver.point_offsets();
+    const std::size_t np = F.size();
+    std::vector<double> sig(3 * np), Fv(4 * np), Pv(4 * np), vol(np), j2(np);
+    for (std::size_t p = 0; p < np; ++p) {
+      const Mat2 s = cauchy_stress(F[p], P[p], solver.kinematics());
+      sig[3 * p] = s(0, 0);
+      sig[3 * p + 1] = s(1, 1);
+      sig[3 * p + 2] = s(0, 1);
+      for (int k = 0; k < 4; ++k) {
+        Fv[4 * p + k] = F[p](k / 2, k % 2);
+        Pv[4 * p + k] = P[p](k / 2, k % 2);
+      }
+      const auto inv = strain_invariants(F[p], solver.kinematics());
+      vol[p] = inv.volumetric;
+      j2[p] = inv.deviator_J2;
     }
-    const auto inv = strain_invariants(F[p], solver.kinematics());
-    vol[p] = inv.volumetric;
-    j2[p] = inv.deviator_J2;
-  }
-  const hid_t gg = H5Gcreate2(g, "gauss", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
-  write_matrix(gg, "cauchy_stress", sig, np, 3);
-  write_matrix(gg, "deformation_gradient", Fv, np, 4);
-  write_matrix(gg, "first_piola_kirchhoff", Pv, np, 4);
-  write_matrix(gg, "strain_volumetric", vol, np, 1);
-  write_matrix(gg, "strain_deviator_J2", j2, np, 1);
-  std::vector<std::pair<std::string, std::vector<double>>> scalar = {{"strain_volumetric", vol},
-                                                                     {"strain_deviator_J2", j2}};
-  for (const auto& f : solver.output_names()) {
-    auto v = solver.output(f);
-    write_matrix(gg, f, v, np, 1);
-    scalar.push_back({f, std::move(v)});
-  }
-  H5Gclose(gg);
-  // Cell averages for the XDMF view.
-  const hid_t gc = H5Gcreate2(g, "cell", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
-  std::vector<double> cs(3 * m.n_elements, 0.0);
-  for (std::size_t e = 0; e < m.n_elements; ++e) {
-    const double n = double(off[e + 1] - off[e]);
-    for (std::size_t p = off[e]; p < off[e + 1]; ++p)
-      for (int k = 0; k < 3; ++k) cs[3 * e + k] += sig[3 * p + k] / n;
-  }
-  write_matrix(gc, "cauchy_stress", cs, m.n_elements, 3);
-  for (const auto& [fname, v] : scalar) {
-    std::vector<double> c(m.n_elements, 0.0);
+    const Handle gauss_group = make_group(g, "gauss");
+    const hid_t gg = gauss_group.get();
+    write_matrix(gg, "cauchy_stress", sig, np, 3);
+    write_matrix(gg, "deformation_gradient", Fv, np, 4);
+    write_matrix(gg, "first_piola_kirchhoff", Pv, np, 4);
+    write_matrix(gg, "strain_volumetric", vol, np, 1);
+    write_matrix(gg, "strain_deviator_J2", j2, np, 1);
+    std::vector<std::pair<std::string, std::vector<double>>> scalar = {{"strain_volumetric", vol},
+                                                                       {"strain_deviator_J2", j2}};
+    for (const auto& f : solver.output_names()) {
+      auto v = solver.output(f);
+      write_matrix(gg, f, v, np, 1);
+      scalar.push_back({f, std::move(v)});
+    }
+    // Cell averages for the XDMF view.
+    const Handle cell_group = make_group(g, "cell");
+    const hid_t gc = cell_group.get();
+    std::vector<double> cs(3 * m.n_elements, 0.0);
     for (std::size_t e = 0; e < m.n_elements; ++e) {
       const double n = double(off[e + 1] - off[e]);
-      for (std::size_t p = off[e]; p < off[e + 1]; ++p) c[e] += v[p] / n;
+      for (std::size_t p = off[e]; p < off[e + 1]; ++p)
+        for (int k = 0; k < 3; ++k) cs[3 * e + k] += sig[3 * p + k] / n;
     }
-    write_matrix(gc, fname, c, m.n_elements, 1);
+    write_matrix(gc, "cauchy_stress", cs, m.n_elements, 3);
+    for (const auto& [fname, v] : scalar) {
+      std::vector<double> c(m.n_elements, 0.0);
+      for (std::size_t e = 0; e < m.n_elements; ++e) {
+        const double n = double(off[e + 1] - off[e]);
+        for (std::size_t p = off[e]; p < off[e + 1]; ++p) c[e] += v[p] / n;
+      }
+      write_matrix(gc, fname, c, m.n_elements, 1);
+    }
   }
-  H5Gclose(gc);
-  H5Gclose(g);
-  H5Gclose(top);
-  commit_file(h5, temporary, path);
+  h5.commit(path);
   m.written.push_back({report.increment, report.time});
   m.write_xdmf([&](int increment) { return m.running_file(increment); });
 }
@@ -428,18 +414,16 @@ void ResultsWriter::finish() {
   auto& m = *impl_;
   if (m.finished) return;
   m.finished = true;
-  m.csv.close();
+  m.csv.close();  // fsync'ed, checked
   // One results.h5 with every increment, then the XDMF pointing to it, then the increment
   // files go: at every moment the XDMF on disk references complete files.
-  const std::filesystem::path temporary = m.folder / "results.h5.tmp";
-  const hid_t h5 = H5Fcreate(temporary.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
-  if (h5 < 0) throw Error("cannot create " + temporary.string());
+  H5MemoryFile file;
+  const hid_t h5 = file.id();
   auto copy = [&](const std::filesystem::path& from, const std::string& object) {
-    const hid_t source = open_quietly(from);
-    if (source < 0) throw Error(from.string() + ": not a readable HDF5 file");
+    const Handle source(open_quietly(from), H5Fclose);
+    if (!source.valid()) throw Error(from.string() + ": not a readable HDF5 file");
     const herr_t status =
-        H5Ocopy(source, object.c_str(), h5, object.c_str(), H5P_DEFAULT, H5P_DEFAULT);
-    H5Fclose(source);
+        H5Ocopy(source.get(), object.c_str(), h5, object.c_str(), H5P_DEFAULT, H5P_DEFAULT);
     if (status < 0) throw Error("HDF5: cannot copy " + object + " from " + from.string());
   };
   // What the file is, for readers (fem-plot-map checks both).
@@ -447,10 +431,10 @@ void ResultsWriter::finish() {
   write_attribute(h5, "version", static_cast<double>(kResultsVersion));
   copy(m.mesh_file(), "/mesh");
   copy(m.mesh_file(), "/gauss");
-  H5Gclose(H5Gcreate2(h5, "increments", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT));
+  make_group(h5, "increments");
   for (const auto& [increment, time] : m.written)
     copy(m.increment_file(increment), "/increments/" + increment_name(increment));
-  commit_file(h5, temporary, m.folder / "results.h5");
+  file.commit(m.folder / "results.h5");
   m.write_xdmf([](int) { return std::string("results.h5"); });
   std::filesystem::remove_all(m.increments_folder());
 }

@@ -4,11 +4,14 @@
 // each increment's fields are one file increments/NNNNNN.h5 (temporary name, fsync, rename) and
 // the XDMF (rewritten the same way after each increment) references only complete files; at the
 // end they are gathered into results.h5. A restart continues the series (docs/restart.md).
+// Every write is checked (atomic_file.hpp): a full disk throws Error naming the file and the
+// cause, and leaves the files already there complete.
 #include <filesystem>
 #include <memory>
 #include <string>
 #include <vector>
 
+#include "femdem/fem/atomic_file.hpp"  // write_text_atomically, sync_file (the writes below)
 #include "femdem/fem/solver.hpp"
 
 namespace femdem::fem {
@@ -24,10 +27,6 @@ StrainInvariants strain_invariants(const Mat2& F, Kinematics kinematics);
 /// Cauchy stress (in-plane) from P: P F^T / J in large strain, sym(P) in small strain.
 Mat2 cauchy_stress(const Mat2& F, const Mat2& P, Kinematics kinematics);
 
-/// fsync of a file (Error naming it if that fails).
-void sync_file(const std::filesystem::path& path);
-/// Writes `text` to path.tmp, flushes it to disk and renames it to path.
-void write_text_atomically(const std::filesystem::path& path, const std::string& text);
 /// The header and the complete rows of a CSV whose first column is an increment number, up to
 /// last_increment (an unterminated last line, i.e. half written, is dropped).
 std::string csv_rows_up_to(const std::string& text, int last_increment);
