@@ -11,6 +11,7 @@
 #include <memory>
 
 #include "cli.hpp"
+#include "femdem/dem/atomic_file.hpp"
 #include "femdem/dem/error.hpp"
 #include "femdem/dem/load_path.hpp"
 #include "femdem/dem/measures.hpp"
@@ -26,9 +27,9 @@ using namespace femdem::dem;
 class CsvWriter {
  public:
   explicit CsvWriter(const std::string& path) : path_(path), temporary_(path + ".tmp") {
-    out_.open(temporary_);
+    out_.open(temporary_);  // only a check that the folder takes files; the rows go to text_
     if (!out_) throw DemError(path + ": cannot open for writing");
-    out_ << "eps11,eps22,eps12,epsv,sig11,sig22,sig12,q_over_s2,p_over_s2,coordination,"
+    text_ += "eps11,eps22,eps12,epsv,sig11,sig22,sig12,q_over_s2,p_over_s2,coordination,"
             "coordination_without_rattlers,cemented_fraction,sliding_fraction,kinetic_ratio,"
             "unbalanced_force_ratio,inertial_number,energy_balance_error,work_on_cell,"
             "friction_dissipated,damping_dissipated,breakage_released,kinetic_energy,"
@@ -50,13 +51,14 @@ class CsvWriter {
                   m.energy_balance_error, e.work_on_cell, e.friction_dissipated,
                   e.damping_dissipated, e.breakage_released, m.kinetic_energy, m.potential_energy,
                   (unsigned long long)rev.state().steps, wall);
-    out_ << line;
+    text_ += line;
   }
+  // Written whole and checked (a full disk: "PATH: cannot write: CAUSE", PATH left as it was).
   void close() {
     out_.close();
-    if (std::rename(temporary_.c_str(), path_.c_str()) != 0)
-      throw DemError(path_ + ": cannot rename into place");
+    std::remove(temporary_.c_str());
     closed_ = true;
+    write_file_atomically(path_, text_);
   }
   // A run that fails leaves neither a half-written CSV nor its temporary file.
   ~CsvWriter() {
@@ -67,7 +69,7 @@ class CsvWriter {
   }
 
  private:
-  std::string path_, temporary_;
+  std::string path_, temporary_, text_;
   std::ofstream out_;
   bool closed_ = false;
 };

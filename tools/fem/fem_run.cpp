@@ -66,13 +66,19 @@ int main(int argc, char** argv) {
   for (const auto& stage : scene.stages) duration += stage.duration;
   progress.set_total(duration, "time");
   progress.set_points(static_cast<long long>(mesh.point_count()));
-  ResultsWriter writer(out, *solver, scene.loaded_groups());
+  std::unique_ptr<ResultsWriter> writer;
+  try {  // a folder that cannot be written (a full disk, /proc/x): exit 1, not an abort
+    writer = std::make_unique<ResultsWriter>(out, *solver, scene.loaded_groups());
+  } catch (const std::exception& e) {
+    std::cerr << "fem-run: " << e.what() << "\n";
+    return 1;
+  }
   int status = 0;
   try {
     for (const auto& stage : scene.stages) {
       progress.info("stage '" + stage.name + "'");
       solver->run_stage(stage, [&](const IncrementReport& r) {
-        writer.write_increment(*solver, r, r.increment % scene.output_every == 0);
+        writer->write_increment(*solver, r, r.increment % scene.output_every == 0);
         std::ostringstream line;
         line << "increment " << r.increment << "  t = " << r.time << "  iterations " << r.iterations
              << (r.cuts ? "  (after " + std::to_string(r.cuts) + " cuts)" : "");
@@ -94,7 +100,12 @@ int main(int argc, char** argv) {
     std::cerr << "fem-run: " << e.what() << "\n";
     status = 1;  // a solver failure (docs/fem-scene.md): the converged increments are kept
   }
-  writer.finish();
+  try {
+    writer->finish();
+  } catch (const std::exception& e) {
+    std::cerr << "fem-run: " << e.what() << "\n";
+    return 1;
+  }
   if (status == 0) progress.info("wrote " + out);
   return status;
 }
