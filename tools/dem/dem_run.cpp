@@ -29,11 +29,12 @@ class CsvWriter {
   explicit CsvWriter(const std::string& path) : path_(path), temporary_(path + ".tmp") {
     out_.open(temporary_);  // only a check that the folder takes files; the rows go to text_
     if (!out_) throw DemError(path + ": cannot open for writing");
-    text_ += "eps11,eps22,eps12,epsv,sig11,sig22,sig12,q_over_s2,p_over_s2,coordination,"
-            "coordination_without_rattlers,cemented_fraction,sliding_fraction,kinetic_ratio,"
-            "unbalanced_force_ratio,inertial_number,energy_balance_error,work_on_cell,"
-            "friction_dissipated,damping_dissipated,breakage_released,kinetic_energy,"
-            "potential_energy,dem_steps,wall_s\n";
+    text_ +=
+        "eps11,eps22,eps12,epsv,sig11,sig22,sig12,q_over_s2,p_over_s2,coordination,"
+        "coordination_without_rattlers,cemented_fraction,sliding_fraction,kinetic_ratio,"
+        "unbalanced_force_ratio,inertial_number,energy_balance_error,work_on_cell,"
+        "friction_dissipated,damping_dissipated,breakage_released,kinetic_energy,"
+        "potential_energy,dem_steps,wall_s\n";
   }
   void write(const Rev& rev, double wall) {
     const RevMeasures m = measure(rev, 18);
