@@ -32,13 +32,24 @@ std::string file_name(int increment) {
 // Test hook (tests/restart): FEMDEM_TEST_KILL_IN_CHECKPOINT="N" kills this process with SIGKILL
 // halfway through writing its N-th checkpoint file, "N:manifest" after the file is in place but
 // before the manifest names it — the two moments a crash must not cost the previous checkpoint.
-void maybe_die(int count, const char* moment) {
+bool hook_fires(int count, const char* moment) {
   const char* hook = std::getenv("FEMDEM_TEST_KILL_IN_CHECKPOINT");
-  if (!hook) return;
+  if (!hook) return false;
   const int wanted = std::atoi(hook);
   const char* colon = std::strchr(hook, ':');
   const char* at = colon ? colon + 1 : "data";
-  if (wanted == count && std::strcmp(at, moment) == 0) std::raise(SIGKILL);
+  return wanted == count && std::strcmp(at, moment) == 0;
+}
+void maybe_die(int count, const char* moment) {
+  if (hook_fires(count, moment)) std::raise(SIGKILL);
+}
+// The "data" moment: the file is built in memory, so the kill comes while its bytes go to disk,
+// half of them under the temporary name (as a kill inside write_file_atomically leaves them).
+void maybe_die_writing(int count, const std::filesystem::path& path, const std::string& image) {
+  if (!hook_fires(count, "data")) return;
+  std::ofstream(path.string() + ".tmp", std::ios::binary)
+      .write(image.data(), static_cast<std::streamsize>(image.size() / 2));
+  std::raise(SIGKILL);
 }
 
 void put_matrices(h5::Writer& w, const char* name, const std::vector<fem::Mat2>& m) {
@@ -145,7 +156,6 @@ void write_checkpoint(const std::filesystem::path& out_dir, const Checkpoint& c)
     put_vector(w, "reaction_force", s.reaction_force);
     put_matrices(w, "F", s.F);
     put_matrices(w, "P", s.P);
-    maybe_die(count, "data");
     w.attribute("n_materials", static_cast<double>(s.material_states.size()));
     for (std::size_t k = 0; k < s.material_states.size(); ++k) {
       const std::string dataset = "material_" + std::to_string(k);
@@ -169,7 +179,9 @@ void write_checkpoint(const std::filesystem::path& out_dir, const Checkpoint& c)
     w.attribute("factorized_tangent_size", static_cast<double>(s.factorized_tangent.size()));
     if (!s.factorized_tangent.empty())
       w.doubles("factorized_tangent", s.factorized_tangent, s.factorized_tangent.size(), 0);
-    w.commit();
+    const std::string image = w.close_to_image();
+    maybe_die_writing(count, folder / name, image);
+    fem::write_file_atomically(folder / name, image);
   }
   maybe_die(count, "manifest");
   const std::optional<Manifest> previous = read_manifest(out_dir);

@@ -63,6 +63,8 @@ class Writer {
                std::size_t columns);
   void uint64s(const char* name, const std::vector<std::uint64_t>& data);
   void commit();
+  /// The file's bytes, closed (instead of commit(): the caller writes them).
+  std::string close_to_image() { return file_.close_to_image(); }
 
  private:
   std::filesystem::path path_;

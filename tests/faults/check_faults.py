@@ -163,8 +163,9 @@ def expect_untouched(before, after, keys=None):
             raise Failure(f"{key} changed")
 
 
-def expect_no_strays(folder):
-    left = strays(folder)
+def expect_no_strays(folder, earlier=()):
+    """No temporary file under folder but those in `earlier` (left there before the run)."""
+    left = [name for name in strays(folder) if name not in earlier]
     if left:
         raise Failure(f"temporary files left: {', '.join(left)}")
 
@@ -255,7 +256,7 @@ def femdem_full_disk_case(ctx, folder_name, extra, failing, budget_of):
     the checkpoint and manifest stay; a resume with room ends as the uninterrupted run."""
     folder = os.path.join(ctx.work, folder_name)
     killed_run(ctx, ctx.tiny, folder, 2)
-    before = snapshot(folder)
+    before, earlier = snapshot(folder), strays(folder)  # (the kill's half-written checkpoint)
     budget = budget_of(ctx.sizes)
     rc, err = run([ctx.tool("femdem"), "run", "--resume", folder, "--quiet"] + extra,
                   limit=budget)
@@ -263,7 +264,7 @@ def femdem_full_disk_case(ctx, folder_name, extra, failing, budget_of):
     # (rev.h5 is written again by a resume: the same REV, other HDF5 time stamps.)
     expect_untouched(before, snapshot(folder), ["checkpoints/manifest.txt",
                                                 "checkpoints/000001.h5"])
-    expect_no_strays(folder)
+    expect_no_strays(folder, earlier)
     check_ok([ctx.tool("femdem"), "run", "--resume", folder, "--quiet"], "resume with room")
     if history_without_wall(os.path.join(folder, "history.csv")) != ctx.reference_history:
         raise Failure("the resumed run's history.csv differs from the uninterrupted run's")
