@@ -45,9 +45,10 @@ void maybe_die(int count, const char* moment) {
 }
 // The "data" moment: the file is built in memory, so the kill comes while its bytes go to disk,
 // half of them under the temporary name (as a kill inside write_file_atomically leaves them).
-void maybe_die_writing(int count, const std::filesystem::path& path, const std::string& image) {
+void maybe_die_writing(int count, const std::filesystem::path& temporary,
+                       const std::string& image) {
   if (!hook_fires(count, "data")) return;
-  std::ofstream(path.string() + ".tmp", std::ios::binary)
+  std::ofstream(temporary, std::ios::binary)
       .write(image.data(), static_cast<std::streamsize>(image.size() / 2));
   std::raise(SIGKILL);
 }
@@ -179,9 +180,10 @@ void write_checkpoint(const std::filesystem::path& out_dir, const Checkpoint& c)
     w.attribute("factorized_tangent_size", static_cast<double>(s.factorized_tangent.size()));
     if (!s.factorized_tangent.empty())
       w.doubles("factorized_tangent", s.factorized_tangent, s.factorized_tangent.size(), 0);
+    const std::filesystem::path temporary = w.temporary();
     const std::string image = w.close_to_image();
-    maybe_die_writing(count, folder / name, image);
-    fem::write_file_atomically(folder / name, image);
+    maybe_die_writing(count, temporary, image);
+    fem::write_file_atomically(folder / name, image, temporary);
   }
   maybe_die(count, "manifest");
   const std::optional<Manifest> previous = read_manifest(out_dir);

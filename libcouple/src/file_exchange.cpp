@@ -947,8 +947,12 @@ ServeReport serve_requests(const std::filesystem::path& directory, int part, int
   } catch (const Superseded&) {
     return report;
   } catch (const std::exception& e) {
-    // Written whole, then renamed: femdem run polls for this file and reads it at once.
-    fem::write_text_atomically(error_file, std::string(e.what()) + "\n");
+    // Written whole, then renamed: femdem run polls for this file and reads it at once. On a
+    // full disk there is no error file (femdem run sees the server end): the error itself goes on.
+    try {
+      fem::write_text_atomically(error_file, std::string(e.what()) + "\n");
+    } catch (const std::exception&) {
+    }
     throw;
   }
 }

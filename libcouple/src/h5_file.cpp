@@ -2,6 +2,8 @@
 
 #include "femdem/fem/results.hpp"
 
+#include <unistd.h>
+
 #include <stdexcept>
 
 namespace femdem::couple::h5 {
@@ -164,8 +166,13 @@ void Writer::uint64s(const char* name, const std::vector<std::uint64_t>& data) {
     throw error(path_, std::string("cannot write dataset ") + name);
 }
 
+std::filesystem::path Writer::temporary() const {
+  return path_.string() + ".tmp." + std::to_string(::getpid());
+}
+
+// (fem::Error, which it throws on a failed write, is a std::runtime_error.)
 void Writer::commit() {
-  file_.commit(path_);
-}  // fem::Error is a std::runtime_error
+  file_.commit(path_, temporary());
+}
 
 }  // namespace femdem::couple::h5

@@ -65,6 +65,8 @@ class Writer {
   void commit();
   /// The file's bytes, closed (instead of commit(): the caller writes them).
   std::string close_to_image() { return file_.close_to_image(); }
+  /// The temporary commit() writes: PATH.tmp.PID (two processes never share one).
+  std::filesystem::path temporary() const;
 
  private:
   std::filesystem::path path_;

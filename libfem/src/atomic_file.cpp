@@ -54,8 +54,10 @@ void sync_file(const std::filesystem::path& path) {
   if (status != 0) throw write_error(path, cause);
 }
 
-void write_file_atomically(const std::filesystem::path& path, std::string_view bytes) {
-  const std::filesystem::path temporary = path.string() + ".tmp";
+void write_file_atomically(const std::filesystem::path& path, std::string_view bytes,
+                           const std::filesystem::path& temporary_name) {
+  const std::filesystem::path temporary =
+      temporary_name.empty() ? std::filesystem::path(path.string() + ".tmp") : temporary_name;
   const int fd = ::open(temporary.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0666);
   if (fd < 0) throw write_error(path, errno);
   int cause = 0;

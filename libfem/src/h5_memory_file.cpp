@@ -43,8 +43,9 @@ std::string H5MemoryFile::close_to_image() {
   return image;
 }
 
-void H5MemoryFile::commit(const std::filesystem::path& path) {
-  write_file_atomically(path, close_to_image());
+void H5MemoryFile::commit(const std::filesystem::path& path,
+                          const std::filesystem::path& temporary) {
+  write_file_atomically(path, close_to_image(), temporary);
 }
 
 }  // namespace femdem::fem

@@ -13,9 +13,10 @@ namespace femdem::fem {
 
 /// fsync of a file (Error naming it and the cause if that fails).
 void sync_file(const std::filesystem::path& path);
-/// Writes `bytes` to PATH.tmp, fsyncs, renames it to `path`. On failure the temporary is
-/// removed and an existing `path` is left as it was.
-void write_file_atomically(const std::filesystem::path& path, std::string_view bytes);
+/// Writes `bytes` to `temporary` (empty: PATH.tmp), fsyncs, renames it to `path`. On failure the
+/// temporary is removed and an existing `path` is left as it was.
+void write_file_atomically(const std::filesystem::path& path, std::string_view bytes,
+                           const std::filesystem::path& temporary = {});
 /// The same for text.
 void write_text_atomically(const std::filesystem::path& path, const std::string& text);
 

@@ -20,8 +20,8 @@ class H5MemoryFile {
   std::int64_t id() const { return id_; }
   /// Closes the file and returns its bytes (flushed: a complete HDF5 file).
   std::string close_to_image();
-  /// close_to_image() written as `path` by write_file_atomically (temporary `path`.tmp).
-  void commit(const std::filesystem::path& path);
+  /// close_to_image() written as `path` by write_file_atomically (`temporary` empty: PATH.tmp).
+  void commit(const std::filesystem::path& path, const std::filesystem::path& temporary = {});
 
  private:
   std::int64_t id_ = -1;
