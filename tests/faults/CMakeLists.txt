@@ -21,3 +21,10 @@ femdem_expect_test(NAME faults.file_size_limit
           --work ${CMAKE_CURRENT_BINARY_DIR}/work-ulimit)
 set_tests_properties(faults.disk_full_and_damaged_checkpoints faults.file_size_limit
                      PROPERTIES LABELS "faults;unit" TIMEOUT 300)
+
+# The helpers themselves (libdem's and libfem's checked writes, the CSV appender, the in-memory
+# HDF5 file) under a file size limit set in the test process.
+add_executable(test_checked_writes test_checked_writes.cpp)
+target_link_libraries(test_checked_writes PRIVATE femdem::fem femdem::dem femdem_catch_main)
+add_test(NAME faults.checked_writes COMMAND test_checked_writes)
+set_tests_properties(faults.checked_writes PROPERTIES LABELS "faults;unit")
