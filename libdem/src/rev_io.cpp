@@ -2,6 +2,7 @@
 
 #include <hdf5.h>
 
+#include <atomic>
 #include <cmath>
 #include <cstdio>
 #include <string>
@@ -328,7 +329,10 @@ std::string rev_file_image(const RevState& state, const std::string& config_yaml
     throw DemError("HDF5: cannot set up an in-memory file");
   std::string image;
   {
-    Handle file(H5Fcreate("rev-in-memory.h5", H5F_ACC_TRUNC, H5P_DEFAULT, access.get()), H5Fclose);
+    // Each file its own name: HDF5 takes two open core files of one name for the same file.
+    static std::atomic<long> count{0};
+    const std::string name = "rev-in-memory-" + std::to_string(++count) + ".h5";
+    Handle file(H5Fcreate(name.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, access.get()), H5Fclose);
     if (!file.valid()) throw DemError("HDF5: cannot create an in-memory file");
     {
       Handle group(H5Gcreate2(file.get(), "rev", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Gclose);
