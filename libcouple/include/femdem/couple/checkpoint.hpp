@@ -3,9 +3,10 @@
 // in one HDF5 file per checkpoint, OUT/checkpoints/NNNNNN.h5, and a small text manifest
 // OUT/checkpoints/manifest.txt naming the latest complete one.
 //
-// Write order, so that a kill at any moment leaves a usable checkpoint: the HDF5 file under a
-// temporary name, fsync, rename; then the manifest the same way; then the checkpoints older than
-// the previous one are removed. A reader trusts only the manifest.
+// Write order, so that a kill or a full disk at any moment leaves a usable checkpoint: the HDF5
+// file (built in memory) under a temporary name, fsync, rename; then the manifest the same way;
+// then the checkpoints older than the previous one are removed. A reader trusts the manifest,
+// and falls back to the previous checkpoint when the one it names is unreadable.
 #include <filesystem>
 #include <optional>
 #include <string>
@@ -30,12 +31,16 @@ struct Checkpoint {
 };
 
 /// Writes `checkpoint` as OUT/checkpoints/<increment>.h5 and points the manifest to it; keeps
-/// the previous checkpoint, removes older ones. Throws std::runtime_error naming the file.
+/// the previous checkpoint, removes older ones. Throws std::runtime_error naming the file and
+/// the cause ("cannot write: No space left on device"); the previous checkpoint and the
+/// manifest are then as they were.
 void write_checkpoint(const std::filesystem::path& out_dir, const Checkpoint& checkpoint);
 
 /// The checkpoint named by OUT/checkpoints/manifest.txt; nullopt if there is no manifest.
-/// Throws std::runtime_error naming the file when the manifest or the checkpoint is unreadable,
-/// of another format or version, or inconsistent.
+/// When that checkpoint is unreadable (truncated, of another format or version, inconsistent),
+/// the previous one is read instead: a warning on stderr names both files and the cause, and
+/// the manifest is pointed to the one used. Throws std::runtime_error naming the file(s) when
+/// the manifest, or the latest checkpoint and the one before it, are unreadable.
 std::optional<Checkpoint> read_latest_checkpoint(const std::filesystem::path& out_dir);
 
 /// Marks the run complete in the manifest (a restart then has nothing to do).
