@@ -82,6 +82,13 @@ std::size_t count_attribute(const h5::Reader& r, const char* name, double limit)
   return static_cast<std::size_t>(v);
 }
 
+// The checkpoint a fallback resumed from (read_latest_checkpoint): kept by the next clean-up,
+// though the manifest names the damaged one.
+std::string& resumed_from() {
+  static std::string name;
+  return name;
+}
+
 struct Manifest {
   std::string latest;
   int increment = -1;
@@ -199,9 +206,12 @@ void write_checkpoint(const std::filesystem::path& out_dir, const Checkpoint& c)
   // temporary files of interrupted writes).
   for (const auto& entry : std::filesystem::directory_iterator(folder)) {
     const std::string file = entry.path().filename().string();
-    if (file == name || file == "manifest.txt" || (previous && file == previous->latest)) continue;
+    if (file == name || file == "manifest.txt" || (previous && file == previous->latest) ||
+        file == resumed_from())
+      continue;
     std::filesystem::remove(entry.path());
   }
+  resumed_from().clear();
 }
 
 namespace {
@@ -302,9 +312,9 @@ std::optional<Checkpoint> read_latest_checkpoint(const std::filesystem::path& ou
     std::cerr << "warning: the latest checkpoint is unreadable: " << unreadable.what()
               << "\nwarning: resuming from the previous checkpoint, " << previous.string()
               << " (increment " << increment << ")\n";
-    // The manifest names the one used: the next checkpoint keeps it as its previous one, and
-    // its clean-up removes the damaged file (if the new one did not replace it).
-    write_manifest(out_dir, {file_name(increment), increment, false});
+    // The manifest is left as it is (every MPI rank reads it): the next checkpoint keeps the
+    // one used here as its previous one, and its clean-up removes the damaged file.
+    resumed_from() = file_name(increment);
     return c;
   }
 }

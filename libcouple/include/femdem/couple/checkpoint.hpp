@@ -38,8 +38,8 @@ void write_checkpoint(const std::filesystem::path& out_dir, const Checkpoint& ch
 
 /// The checkpoint named by OUT/checkpoints/manifest.txt; nullopt if there is no manifest.
 /// When that checkpoint is unreadable (truncated, of another format or version, inconsistent),
-/// the previous one is read instead: a warning on stderr names both files and the cause, and
-/// the manifest is pointed to the one used. Throws std::runtime_error naming the file(s) when
+/// the previous one is read instead: a warning on stderr names both files and the cause (the
+/// next write_checkpoint keeps the one used, removes the damaged one). Throws std::runtime_error naming the file(s) when
 /// the manifest, or the latest checkpoint and the one before it, are unreadable.
 std::optional<Checkpoint> read_latest_checkpoint(const std::filesystem::path& out_dir);
 
