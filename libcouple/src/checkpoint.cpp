@@ -6,6 +6,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <fstream>
+#include <iostream>
 #include <sstream>
 #include <stdexcept>
 
@@ -31,13 +32,25 @@ std::string file_name(int increment) {
 // Test hook (tests/restart): FEMDEM_TEST_KILL_IN_CHECKPOINT="N" kills this process with SIGKILL
 // halfway through writing its N-th checkpoint file, "N:manifest" after the file is in place but
 // before the manifest names it — the two moments a crash must not cost the previous checkpoint.
-void maybe_die(int count, const char* moment) {
+bool hook_fires(int count, const char* moment) {
   const char* hook = std::getenv("FEMDEM_TEST_KILL_IN_CHECKPOINT");
-  if (!hook) return;
+  if (!hook) return false;
   const int wanted = std::atoi(hook);
   const char* colon = std::strchr(hook, ':');
   const char* at = colon ? colon + 1 : "data";
-  if (wanted == count && std::strcmp(at, moment) == 0) std::raise(SIGKILL);
+  return wanted == count && std::strcmp(at, moment) == 0;
+}
+void maybe_die(int count, const char* moment) {
+  if (hook_fires(count, moment)) std::raise(SIGKILL);
+}
+// The "data" moment: the file is built in memory, so the kill comes while its bytes go to disk,
+// half of them under the temporary name (as a kill inside write_file_atomically leaves them).
+void maybe_die_writing(int count, const std::filesystem::path& temporary,
+                       const std::string& image) {
+  if (!hook_fires(count, "data")) return;
+  std::ofstream(temporary, std::ios::binary)
+      .write(image.data(), static_cast<std::streamsize>(image.size() / 2));
+  std::raise(SIGKILL);
 }
 
 void put_matrices(h5::Writer& w, const char* name, const std::vector<fem::Mat2>& m) {
@@ -67,6 +80,13 @@ std::size_t count_attribute(const h5::Reader& r, const char* name, double limit)
     throw std::runtime_error(r.path().string() + ": attribute '" + name +
                              "' must be a non-negative integer, is " + std::to_string(v));
   return static_cast<std::size_t>(v);
+}
+
+// The checkpoint a fallback resumed from (read_latest_checkpoint): kept by the next clean-up,
+// though the manifest names the damaged one.
+std::string& resumed_from() {
+  static std::string name;
+  return name;
 }
 
 struct Manifest {
@@ -144,7 +164,6 @@ void write_checkpoint(const std::filesystem::path& out_dir, const Checkpoint& c)
     put_vector(w, "reaction_force", s.reaction_force);
     put_matrices(w, "F", s.F);
     put_matrices(w, "P", s.P);
-    maybe_die(count, "data");
     w.attribute("n_materials", static_cast<double>(s.material_states.size()));
     for (std::size_t k = 0; k < s.material_states.size(); ++k) {
       const std::string dataset = "material_" + std::to_string(k);
@@ -168,24 +187,39 @@ void write_checkpoint(const std::filesystem::path& out_dir, const Checkpoint& c)
     w.attribute("factorized_tangent_size", static_cast<double>(s.factorized_tangent.size()));
     if (!s.factorized_tangent.empty())
       w.doubles("factorized_tangent", s.factorized_tangent, s.factorized_tangent.size(), 0);
-    w.commit();
+    const std::filesystem::path temporary = w.temporary();
+    const std::string image = w.close_to_image();
+    maybe_die_writing(count, temporary, image);
+    fem::write_file_atomically(folder / name, image, temporary);
   }
   maybe_die(count, "manifest");
   const std::optional<Manifest> previous = read_manifest(out_dir);
-  write_manifest(out_dir, {name, s.increments, false});
+  try {
+    write_manifest(out_dir, {name, s.increments, false});
+  } catch (...) {
+    // The manifest still names the previous checkpoint: the new file is nobody's (unless it
+    // replaced the previous one itself, a rerun of the same increment).
+    if (!previous || previous->latest != name) std::filesystem::remove(folder / name);
+    throw;
+  }
   // Keep the new checkpoint and the one before it; everything else goes (older checkpoints and
   // temporary files of interrupted writes).
   for (const auto& entry : std::filesystem::directory_iterator(folder)) {
     const std::string file = entry.path().filename().string();
-    if (file == name || file == "manifest.txt" || (previous && file == previous->latest)) continue;
+    if (file == name || file == "manifest.txt" || (previous && file == previous->latest) ||
+        file == resumed_from())
+      continue;
     std::filesystem::remove(entry.path());
   }
+  resumed_from().clear();
 }
 
-std::optional<Checkpoint> read_latest_checkpoint(const std::filesystem::path& out_dir) {
-  const std::optional<Manifest> manifest = read_manifest(out_dir);
-  if (!manifest) return std::nullopt;
-  const h5::Reader r(folder_of(out_dir) / manifest->latest, kCheckpointFormat, kCheckpointVersion);
+namespace {
+
+// The checkpoint in `path`, which must be of `increment`; throws std::runtime_error naming the
+// file when it is unreadable, of another format or version, or inconsistent.
+Checkpoint read_checkpoint_file(const std::filesystem::path& path, int increment) {
+  const h5::Reader r(path, kCheckpointFormat, kCheckpointVersion);
   Checkpoint c;
   fem::SolverState& s = c.solver;
   c.scene_text = r.string_attribute("scene_text");
@@ -197,9 +231,9 @@ std::optional<Checkpoint> read_latest_checkpoint(const std::filesystem::path& ou
   c.secant_off = r.has_attribute("secant_off") && r.attribute("secant_off") != 0.0;
   s.time = r.attribute("time");
   s.increments = static_cast<int>(count_attribute(r, "increments", 1e9));
-  if (s.increments != manifest->increment)
+  if (s.increments != increment)
     throw std::runtime_error(r.path().string() + ": increment " + std::to_string(s.increments) +
-                             ", the manifest says " + std::to_string(manifest->increment));
+                             ", expected " + std::to_string(increment));
   const std::size_t n_unknowns = count_attribute(r, "n_unknowns", 1e9);
   const std::size_t n_points = count_attribute(r, "n_points", 1e9);
   s.solution = get_vector(r, "solution", n_unknowns);
@@ -235,6 +269,54 @@ std::optional<Checkpoint> read_latest_checkpoint(const std::filesystem::path& ou
   if (!std::isfinite(c.wall_s) || !std::isfinite(s.time) || !std::isfinite(s.predictor_dt))
     throw std::runtime_error(r.path().string() + ": non-finite time");
   return c;
+}
+
+// The newest checkpoint file of the folder before `increment` (write_checkpoint keeps one):
+// its increment, or -1.
+int previous_checkpoint(const std::filesystem::path& out_dir, int increment) {
+  int found = -1;
+  std::error_code ec;
+  for (const auto& entry : std::filesystem::directory_iterator(folder_of(out_dir), ec)) {
+    const std::string name = entry.path().filename().string();
+    int n = -1;
+    char tail = 0;
+    if (std::sscanf(name.c_str(), "%d.h%c", &n, &tail) == 2 && name == file_name(n) &&
+        n < increment && n > found)
+      found = n;
+  }
+  return found;
+}
+
+}  // namespace
+
+std::optional<Checkpoint> read_latest_checkpoint(const std::filesystem::path& out_dir) {
+  const std::optional<Manifest> manifest = read_manifest(out_dir);
+  if (!manifest) return std::nullopt;
+  const std::filesystem::path latest = folder_of(out_dir) / manifest->latest;
+  try {
+    return read_checkpoint_file(latest, manifest->increment);
+  } catch (const std::exception& unreadable) {
+    // A damaged latest checkpoint (truncated, overwritten): the previous one is kept for this.
+    const int increment = previous_checkpoint(out_dir, manifest->increment);
+    if (increment < 0)
+      throw std::runtime_error(std::string(unreadable.what()) + " (no earlier checkpoint in " +
+                               folder_of(out_dir).string() + " to fall back to)");
+    const std::filesystem::path previous = folder_of(out_dir) / file_name(increment);
+    std::optional<Checkpoint> c;
+    try {
+      c = read_checkpoint_file(previous, increment);
+    } catch (const std::exception& also) {
+      throw std::runtime_error(std::string(unreadable.what()) +
+                               "; the previous checkpoint is unreadable too: " + also.what());
+    }
+    std::cerr << "warning: the latest checkpoint is unreadable: " << unreadable.what()
+              << "\nwarning: resuming from the previous checkpoint, " << previous.string()
+              << " (increment " << increment << ")\n";
+    // The manifest is left as it is (every MPI rank reads it): the next checkpoint keeps the
+    // one used here as its previous one, and its clean-up removes the damaged file.
+    resumed_from() = file_name(increment);
+    return c;
+  }
 }
 
 void mark_run_complete(const std::filesystem::path& out_dir) {

@@ -13,6 +13,7 @@
 #include <memory>
 
 #include "cli.hpp"
+#include "femdem/dem/atomic_file.hpp"
 #include "output_guard.hpp"
 #include "femdem/dem/error.hpp"
 #include "femdem/dem/load_path.hpp"
@@ -25,18 +26,17 @@ namespace {
 
 using namespace femdem::dem;
 
-// Reported quantities (SPEC.md §2): strains compression positive (eps = I - F, symmetric part),
-// stresses compression positive in units of sigma2 (REV units, sigma2 = 1).
+// Reported quantities (docs/formats.md): strains compression positive (eps = I - F, symmetric
+// part), stresses compression positive in units of sigma2 (REV units, sigma2 = 1).
 class CsvWriter {
  public:
-  explicit CsvWriter(const std::string& path) : path_(path), temporary_(path + ".tmp") {
-    out_.open(temporary_);
-    if (!out_) throw DemError(path + ": cannot open for writing");
-    out_ << "eps11,eps22,eps12,epsv,sig11,sig22,sig12,q_over_s2,p_over_s2,coordination,"
-            "coordination_without_rattlers,cemented_fraction,sliding_fraction,kinetic_ratio,"
-            "unbalanced_force_ratio,inertial_number,energy_balance_error,work_on_cell,"
-            "friction_dissipated,damping_dissipated,breakage_released,kinetic_energy,"
-            "potential_energy,dem_steps,wall_s\n";
+  explicit CsvWriter(const std::string& path) : path_(path) {
+    text_ =
+        "eps11,eps22,eps12,epsv,sig11,sig22,sig12,q_over_s2,p_over_s2,coordination,"
+        "coordination_without_rattlers,cemented_fraction,sliding_fraction,kinetic_ratio,"
+        "unbalanced_force_ratio,inertial_number,energy_balance_error,work_on_cell,"
+        "friction_dissipated,damping_dissipated,breakage_released,kinetic_energy,"
+        "potential_energy,dem_steps,wall_s\n";
   }
   void write(const Rev& rev, double wall) {
     const RevMeasures m = measure(rev, 18);
@@ -54,31 +54,14 @@ class CsvWriter {
                   m.energy_balance_error, e.work_on_cell, e.friction_dissipated,
                   e.damping_dissipated, e.breakage_released, m.kinetic_energy, m.potential_energy,
                   (unsigned long long)rev.state().steps, wall);
-    out_ << line;
+    text_ += line;
   }
-  // Complete on disk under the temporary name (nothing replaced yet).
-  void close() {
-    out_.close();
-    if (!out_) throw DemError(temporary_ + ": write failed");
-  }
-  // Replaces path by the complete file: the last step, once every other output is in place.
-  void commit() {
-    if (std::rename(temporary_.c_str(), path_.c_str()) != 0)
-      throw DemError(path_ + ": cannot rename into place: " + std::strerror(errno));
-    closed_ = true;
-  }
-  // A run that fails leaves neither a half-written CSV nor its temporary file.
-  ~CsvWriter() {
-    if (!closed_) {
-      out_.close();
-      std::remove(temporary_.c_str());
-    }
-  }
+  // Replaces path by the complete file, written whole and checked (a full disk: "PATH: cannot
+  // write: CAUSE", PATH left as it was): the last step, once every other output is in place.
+  void commit() const { write_file_atomically(path_, text_); }
 
  private:
-  std::string path_, temporary_;
-  std::ofstream out_;
-  bool closed_ = false;
+  std::string path_, text_;
 };
 
 std::vector<Eigen::Matrix2d> load_f_path(const std::string& path) {
@@ -229,7 +212,6 @@ int main(int argc, char** argv) {
       run_deformation_path(rev, load_f_path(path_name), inertial, every, observe);
     }
     progress.finish();
-    if (csv) csv->close();
     if (args.has("--out")) save_rev(args.get("--out"), rev.state());
     if (csv) csv->commit();
     std::printf("dem_steps=%llu\nwall_s=%.3f\nus_per_step=%.3f\n",
