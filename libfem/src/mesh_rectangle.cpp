@@ -1,7 +1,8 @@
 // Structured rectangle meshes, built in memory or written as a .geo file.
-#include <fstream>
+#include <sstream>
 #include <map>
 
+#include "femdem/fem/atomic_file.hpp"
 #include "femdem/fem/mesh.hpp"
 #include "mesh_topology.hpp"
 
@@ -110,8 +111,7 @@ void write_rectangle_geo(const RectangleSpec& s, const std::filesystem::path& fi
   check_spec(s);
   if (!s.weak_cells.empty())
     throw Error("write_rectangle_geo: weak cells are only supported by make_rectangle_mesh");
-  std::ofstream out(file);
-  if (!out) throw Error("cannot write " + file.string());
+  std::ostringstream out;  // written whole and checked at the end (write_text_atomically)
   out.precision(17);
   out << "// Structured rectangle written by femdem::fem::write_rectangle_geo\n"
       << "Point(1) = {0, 0, 0};\nPoint(2) = {" << s.width << ", 0, 0};\n"
@@ -127,6 +127,7 @@ void write_rectangle_geo(const RectangleSpec& s, const std::filesystem::path& fi
   out << "Physical Curve(\"bottom\") = {1};\nPhysical Curve(\"right\") = {2};\n"
       << "Physical Curve(\"top\") = {3};\nPhysical Curve(\"left\") = {4};\n"
       << "Physical Point(\"corner\") = {1};\nPhysical Surface(\"domain\") = {1};\n";
+  write_text_atomically(file, out.str());
 }
 
 }  // namespace femdem::fem

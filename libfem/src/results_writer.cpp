@@ -270,8 +270,10 @@ ResultsWriter::ResultsWriter(const std::filesystem::path& folder, const StaticSo
       const bool ok = a.valid() && H5Aread(a.get(), H5T_NATIVE_DOUBLE, &time) >= 0;
       if (!ok) throw Error(entry.path().string() + ": no time attribute in " + group);
       m.written.push_back({increment, time});
-    } else {
-      std::filesystem::remove(entry.path());  // later than the restart, stale or temporary
+    } else if (!(resume_after >= 0 && entry.path() == m.mesh_file())) {
+      // Later than the restart, stale or temporary. A restart keeps mesh.h5 (rewritten below
+      // whole): results.xdmf names it, and a kill in between must not leave it dangling.
+      std::filesystem::remove(entry.path());
     }
   }
   std::sort(m.written.begin(), m.written.end());

@@ -50,7 +50,7 @@ def cmd_newton(a):
     run_dir = os.path.join(a.work, "newton-run")
     log = os.path.join(a.work, "newton-run.log")
     with open(log, "w") as f:
-        p = subprocess.run([a.fem_run, "--scene", a.scene, "--out", run_dir, "--log-level",
+        p = subprocess.run([a.fem_run, "--scene", a.scene, "--out", run_dir, "--overwrite", "--log-level",
                             "debug"], stderr=f, stdout=subprocess.DEVNULL)
     if p.returncode != 0:
         fail(f"fem-run exited {p.returncode}")

@@ -54,8 +54,10 @@ class Arguments {
   /// Declares --quiet and --log-level, the same in every tool (see progress.hpp).
   void logging_options() {
     flag("--quiet", "print errors only (same as --log-level error)");
-    option("--log-level", "error|warn|info|debug",
-           "how much progress to print on stderr (debug: every Newton iteration)", "info");
+    option(
+        "--log-level", "error|warn|info|debug",
+        "how much progress to print on stderr (debug: every Newton iteration or DEM output step)",
+        "info");
   }
   /// The level asked for by --quiet / --log-level (a usage error on an unknown level).
   LogLevel log_level() const {

@@ -129,7 +129,7 @@ int main(int argc, char** argv) {
   args.option("--time-step-scale", "x",
               "multiply the REV's time step (convergence studies on the same packing)", "1");
   args.option("--out", "run.h5", "final REV state");
-  args.option("--csv", "run.csv", "time series (columns in docs/tools.md)");
+  args.option("--csv", "run.csv", "time series (columns in docs/formats.md)");
   args.logging_options();
   args.parse(argc, argv);
   // Progress on stderr: the strain reached, elapsed time and time left (progress.hpp).

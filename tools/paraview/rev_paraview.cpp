@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <unistd.h>
 #include <iomanip>
 #include <sstream>
 #include <string>
@@ -15,6 +16,7 @@
 
 #include "cli.hpp"
 #include "output_guard.hpp"
+#include "femdem/dem/atomic_file.hpp"
 #include "femdem/dem/error.hpp"
 #include "femdem/dem/load_path.hpp"
 #include "femdem/dem/rev.hpp"
@@ -73,18 +75,32 @@ Frame make_frame(const RevState& s) {
   return f;
 }
 
+// An HDF5 file built in memory (HDF5's core driver) and put on disk whole by
+// dem::write_file_atomically: HDF5 never writes to the disk itself (a failed close on a full disk
+// makes HDF5 1.10 crash at exit), and every disk write is checked.
 class H5File {
  public:
   explicit H5File(const std::string& path) : path_(path) {
-    id_ = H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
-    if (id_ < 0) throw DemError(path + ": cannot create HDF5 file");
+    const hid_t access = H5Pcreate(H5P_FILE_ACCESS);
+    if (access >= 0 && H5Pset_fapl_core(access, 1 << 20, 0) >= 0)
+      id_ = H5Fcreate(("rev-paraview-" + std::to_string(::getpid()) + ".h5").c_str(), H5F_ACC_TRUNC,
+                      H5P_DEFAULT, access);
+    if (access >= 0) H5Pclose(access);
+    if (id_ < 0) throw DemError(path + ": cannot create an in-memory HDF5 file");
   }
   ~H5File() {
     if (id_ >= 0) H5Fclose(id_);
   }
-  void close() {
-    if (id_ >= 0 && H5Fclose(id_) < 0) throw DemError(path_ + ": cannot close");
-    id_ = -1;
+  // Writes the complete file as `path` ("PATH: cannot write: CAUSE" on a full disk).
+  void commit() {
+    std::string image;
+    if (H5Fflush(id_, H5F_SCOPE_GLOBAL) >= 0) {
+      const ssize_t size = H5Fget_file_image(id_, nullptr, 0);
+      image.resize(size > 0 ? static_cast<std::size_t>(size) : 0);
+      if (size <= 0 || H5Fget_file_image(id_, image.data(), image.size()) != size) image.clear();
+    }
+    if (image.empty()) throw DemError(path_ + ": cannot build the HDF5 file in memory");
+    femdem::dem::write_file_atomically(path_, image);
   }
   hid_t group(const std::string& name) {
     const hid_t g = H5Gcreate2(id_, name.c_str(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
@@ -135,14 +151,12 @@ std::string data_item(const std::string& h5, const std::string& path, std::size_
   return s.str();
 }
 
-// Writes OUT/rev.h5 and OUT/rev.xdmf (temporary names, renamed when complete).
+// Writes OUT/rev.h5, then OUT/rev.xdmf, each whole and checked (write_file_atomically).
 void write_series(const std::filesystem::path& out, const std::vector<Frame>& frames) {
   std::filesystem::create_directories(out);
-  const std::string h5_name = "rev.h5", tmp_suffix = ".tmp";
-  const std::filesystem::path h5_tmp = out / (h5_name + tmp_suffix),
-                              xdmf_tmp = out / ("rev.xdmf" + tmp_suffix);
+  const std::string h5_name = "rev.h5";
   {
-    H5File h5(h5_tmp.string());
+    H5File h5((out / h5_name).string());
     H5Gclose(h5.group("/frames"));
     for (std::size_t k = 0; k < frames.size(); ++k) {
       const Frame& f = frames[k];
@@ -163,9 +177,9 @@ void write_series(const std::filesystem::path& out, const std::vector<Frame>& fr
       h5.write(g, "cell_polygon", std::vector<int>{0, 1, 2, 3}, 1, 4);
       H5Gclose(g);
     }
-    h5.close();
+    h5.commit();
   }
-  std::ofstream x(xdmf_tmp);
+  std::ostringstream x;
   x << "<?xml version=\"1.0\" ?>\n<Xdmf Version=\"3.0\">\n <Domain>\n";
   // Three temporal collections (ParaView shows them as blocks): grains, contacts, cell outline.
   for (const char* block : {"grains", "contacts", "cell"}) {
@@ -206,10 +220,7 @@ void write_series(const std::filesystem::path& out, const std::vector<Frame>& fr
     x << "  </Grid>\n";
   }
   x << " </Domain>\n</Xdmf>\n";
-  x.close();
-  if (!x) throw DemError(xdmf_tmp.string() + ": cannot write");
-  std::filesystem::rename(h5_tmp, out / h5_name);
-  std::filesystem::rename(xdmf_tmp, out / "rev.xdmf");
+  femdem::dem::write_file_atomically((out / "rev.xdmf").string(), x.str());
 }
 
 }  // namespace

@@ -22,7 +22,9 @@ set(_femdem_plot_tools
     "fem-plot-map=fem_plot_map.py"
     "plot-newton=plot_newton.py"
     "plot-error-time=plot_error_time.py"
-    "make-all-figures=make_all_figures.sh")
+    "make-all-figures=make_all_figures.sh"
+    # the module the Python tools import (found beside them: Python puts a script's folder first)
+    "femdem_plot_files.py=femdem_plot_files.py")
 set(FEMDEM_PLOT_TOOLS "")
 foreach(entry ${_femdem_plot_tools})
   string(REPLACE "=" ";" pair ${entry})
