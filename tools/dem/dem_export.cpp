@@ -19,11 +19,13 @@
 #include <Eigen/Dense>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <iostream>
 #include <string>
 
 #include "cli.hpp"
 #include "output_guard.hpp"
+#include "femdem/dem/atomic_file.hpp"
 #include "femdem/dem/error.hpp"
 #include "femdem/dem/rev_io.hpp"
 #include "femdem/dem/rev_state.hpp"
@@ -63,9 +65,12 @@ void write_lammps(const RevState& state, const std::string& source, const std::s
   const Eigen::Matrix2d inverse_cell = box.cell.inverse();
   const Eigen::Matrix2d& L = state.velocity_gradient;
 
-  const std::string temporary = path + ".tmp";
-  std::FILE* out = std::fopen(temporary.c_str(), "w");
-  if (!out) throw DemError(path + ": cannot open for writing");
+  // Built in memory, then written whole and checked (a full disk: "PATH: cannot write: CAUSE",
+  // an existing file left as it was).
+  char* text = nullptr;
+  std::size_t text_size = 0;
+  std::FILE* out = ::open_memstream(&text, &text_size);
+  if (!out) throw DemError(path + ": out of memory");
   std::fprintf(out,
                "LAMMPS data file from femdem dem-export: %s, %zu grains, step %llu, "
                "|det h| = %.17g\n\n",
@@ -101,13 +106,12 @@ void write_lammps(const RevState& state, const std::string& source, const std::s
         box.rotation * Eigen::Vector2d(state.vx[i], state.vy[i]) + rotated_l * positions[i];
     std::fprintf(out, "%zu %.17g %.17g 0 0 0 %.17g\n", i + 1, v(0), v(1), state.omega[i]);
   }
-  if (std::fflush(out) != 0 || std::ferror(out)) {
-    std::fclose(out);
-    throw DemError(path + ": write failed");
-  }
-  std::fclose(out);
-  if (std::rename(temporary.c_str(), path.c_str()) != 0)
-    throw DemError(path + ": cannot rename into place");
+  const bool failed = std::ferror(out) != 0;
+  std::fclose(out);  // text, text_size hold the whole file now
+  const std::string bytes = failed || !text ? std::string() : std::string(text, text_size);
+  std::free(text);
+  if (failed) throw DemError(path + ": out of memory");
+  write_file_atomically(path, bytes);
 }
 
 }  // namespace

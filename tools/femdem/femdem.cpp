@@ -50,6 +50,7 @@ std::filesystem::path write_default_scene() {
       ("femdem-default-scene-" + std::to_string(::getpid()) + ".yaml");
   std::ofstream out(path);
   out << kDefaultScene;
+  out.close();  // flushed: a full temporary folder shows here
   if (!out) throw std::runtime_error(path.string() + ": cannot write the default scene");
   return path;
 }
