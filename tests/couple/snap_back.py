@@ -53,7 +53,8 @@ def check(ok, what):
 
 def run(scene, out):
     result = subprocess.run([args.femdem, "run", "--scene", str(scene), "--out", str(out),
-                             "--threads", args.threads], capture_output=True, text=True)
+                             "--overwrite", "--threads", args.threads], capture_output=True,
+                            text=True)
     (out.parent / (out.name + ".log")).write_text(result.stdout + result.stderr)
     history = list(csv.DictReader(open(out / "history.csv")))
     return result, history

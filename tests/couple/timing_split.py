@@ -17,8 +17,8 @@ out.mkdir(parents=True, exist_ok=True)
 scene = out / "scene.yaml"
 scene.write_text(scene_in.read_text().replace("tangent: elastic", "tangent: condensed")
                  .replace("threads: 2", "threads: 1"))
-subprocess.run([femdem, "run", "--scene", str(scene), "--out", str(out / "run"), "--quiet"],
-               check=True)
+subprocess.run([femdem, "run", "--scene", str(scene), "--out", str(out / "run"), "--overwrite",
+                "--quiet"], check=True)
 history = list(csv.DictReader(open(out / "run" / "history.csv")))
 timing = list(csv.DictReader(open(out / "run" / "timing.csv")))
 failures = []
