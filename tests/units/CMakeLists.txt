@@ -19,7 +19,8 @@ set_tests_properties(units.femdem_sigma2_scaling units.fem_run_stress_scaling PR
 
 # Each refusal: exit 1, the file, line and key named, nothing written (refusals.py CASES).
 foreach(case rev_config_duplicate rev_config_duplicate_nested rev_config_two_documents
-             rev_config_p_star f_path_duplicate f_path_two_documents fem_scene_duplicate
+             rev_config_p_star rev_config_no_document f_path_duplicate f_path_two_documents
+             fem_scene_no_document fem_scene_duplicate
              fem_scene_duplicate_in_list fem_scene_two_documents fem_scene_young
              femdem_duplicate femdem_duplicate_rev_config femdem_two_documents
              femdem_sigma2_large femdem_sigma2_small femdem_p_star femdem_rev_config_p_star)

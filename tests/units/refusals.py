@@ -68,6 +68,14 @@ CASES = {
     "fem_scene_two_documents": (
         "fem-run", {"scene.yaml": FEM_SCENE + "---\n" + FEM_SCENE},
         r"scene\.yaml: 2 YAML documents, expected one"),
+    # yaml-cpp reads no document from this text (found by fuzzing: YAML::LoadAll looped on it
+    # forever, and YAML::Load took it for an empty file, i.e. the default REV).
+    "rev_config_no_document": (
+        "dem-pack", {"rev.yaml": ",\x01"},
+        r"rev\.yaml: not valid YAML \(yaml-cpp reads no document from it\)"),
+    "fem_scene_no_document": (
+        "fem-run", {"scene.yaml": ",\x01"},
+        r"scene\.yaml: not valid YAML \(yaml-cpp reads no document from it\)"),
     "fem_scene_young": (
         "fem-run", {"scene.yaml": FEM_SCENE.replace("young: 100", "young: 1e308")},
         r"scene\.yaml: key 'materials\.domain\.young': expected a number > 0, within \[1e-100, 1e100\]"),
