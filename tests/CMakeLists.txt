@@ -5,7 +5,7 @@ add_library(femdem_catch_main STATIC ${CMAKE_CURRENT_SOURCE_DIR}/catch_main.cpp)
 target_link_libraries(femdem_catch_main PUBLIC Catch2::Catch2)
 
 # A test whose command must exit with EXIT (default 0) and whose output must match every EXPECT
-# pattern (tests/expect_run.py). Used instead of PASS_REGULAR_EXPRESSION, which makes CTest
+# pattern (tests/expect_run.py). Used instead of CTest's pass-regex property, which makes CTest
 # ignore the exit status.
 #   femdem_expect_test(NAME n [EXIT status] [EXPECT regex...] [REJECT regex...] COMMAND cmd...)
 find_package(Python3 REQUIRED COMPONENTS Interpreter)

@@ -1,6 +1,6 @@
 #pragma once
-// The paper's biaxial test (docs/couple.md) with the DEM REV law at every Gauss point, run in-process:
-// the scene file of `femdem run` (format in docs/couple.md) and the driver loop.
+// The paper's biaxial test (docs/couple.md) with the DEM REV law at every Gauss point, run
+// in-process: the scene file of `femdem run` (format in docs/couple.md) and the driver loop.
 #include <array>
 #include <cstdint>
 #include <filesystem>

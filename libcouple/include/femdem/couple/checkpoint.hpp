@@ -39,8 +39,9 @@ void write_checkpoint(const std::filesystem::path& out_dir, const Checkpoint& ch
 /// The checkpoint named by OUT/checkpoints/manifest.txt; nullopt if there is no manifest.
 /// When that checkpoint is unreadable (truncated, of another format or version, inconsistent),
 /// the previous one is read instead: a warning on stderr names both files and the cause (the
-/// next write_checkpoint keeps the one used, removes the damaged one). Throws std::runtime_error naming the file(s) when
-/// the manifest, or the latest checkpoint and the one before it, are unreadable.
+/// next write_checkpoint keeps the one used, removes the damaged one). Throws std::runtime_error
+/// naming the file(s) when the manifest, or the latest checkpoint and the one before it, are
+/// unreadable.
 std::optional<Checkpoint> read_latest_checkpoint(const std::filesystem::path& out_dir);
 
 /// Marks the run complete in the manifest (a restart then has nothing to do).
