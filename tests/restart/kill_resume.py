@@ -10,7 +10,8 @@ final REV files):
             threads;
   data      killed halfway through writing its 5th checkpoint (test hook): resumes from the 4th;
   manifest  killed after the 5th checkpoint file is in place, before the manifest names it;
-  sigterm   SIGTERM: exit status 143, a message naming --resume, then resumed;
+  sigterm   SIGTERM once a seeded number of increments is written: exit status 143, a message
+            naming --resume, then resumed;
   make      the file-based co-simulation workflow (workflows/cosim, femdem-rev parts run by make)
             on the smaller scene kill_cosim.yaml next to SCENE, killed with its whole process
             group, then `make` again; compared with that scene's in-process run;
@@ -201,8 +202,17 @@ def scenario_hook(reference, moment):
 def scenario_sigterm(reference, rng):
     run = os.path.join(WORK, "sigterm")
     shutil.rmtree(run, ignore_errors=True)
+    # The signal goes once history.csv holds a seeded number of rows (well before the last) and
+    # a seeded part of an increment later: increments remain, so the run must stop, whatever
+    # the machine's speed (a fixed fraction of the reference's time let a run finish first).
+    final = len(csv_rows(os.path.join(reference, "history.csv"))) - 1
+    rows_before = rng.randint(3, final // 2)
+    history = os.path.join(run, "history.csv")
     process = start([FEMDEM, "run", "--quiet", "--scene", SCENE, "--out", run])
-    time.sleep(rng.uniform(0.3, 0.6) * T)
+    while process.poll() is None and (
+            not os.path.exists(history) or len(csv_rows(history)) - 1 < rows_before):
+        time.sleep(0.005)
+    time.sleep(rng.uniform(0.0, 0.5) * T / final)
     process.send_signal(signal.SIGTERM)
     _, stderr = process.communicate(timeout=120)
     print(f"  sigterm: exit {process.returncode}: {stderr.strip()}")
