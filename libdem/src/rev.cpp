@@ -361,7 +361,22 @@ double Rev::unbalanced_force_ratio() const {
   if (touching_ == 0 || n == 0) return 0.0;
   double resultant = 0.0;
   for (std::size_t i = 0; i < n; ++i) resultant += std::hypot(force_x_[i], force_y_[i]);
-  // Mean contact force magnitude, from the stored history and the geometry (damping left out).
+  return (resultant / static_cast<double>(n)) / mean_contact_force();
+}
+
+double Rev::unbalanced_torque_ratio() const {
+  const std::size_t n = state_.size();
+  if (touching_ == 0 || n == 0) return 0.0;
+  double resultant = 0.0, radii = 0.0;
+  for (std::size_t i = 0; i < n; ++i) {
+    resultant += std::abs(torque_[i]);
+    radii += state_.radius[i];
+  }
+  return resultant / (mean_contact_force() * radii);
+}
+
+double Rev::mean_contact_force() const {
+  // From the stored history and the geometry (damping left out).
   double contact = 0.0;
   const ContactMaterial& mat = state_.material;
   for (std::size_t k = 0; k < state_.pair_first.size(); ++k) {
@@ -372,7 +387,7 @@ double Rev::unbalanced_force_ratio() const {
                           ((state_.pair_flags[k] & kCemented) ? mat.cohesion_force : 0.0);
     contact += std::hypot(normal, state_.tangential_force[k]);
   }
-  return (resultant / static_cast<double>(n)) / (contact / static_cast<double>(touching_));
+  return touching_ ? contact / static_cast<double>(touching_) : 0.0;
 }
 
 Eigen::Vector2d Rev::branch(std::uint32_t i, std::uint32_t j) const {

@@ -7,6 +7,7 @@ set(dem_unit_tests
   test_state_io.cpp
   test_rev_config.cpp
   test_contact_kernels.cpp
+  test_static_equilibrium.cpp
 )
 add_executable(dem-unit-tests ${dem_unit_tests})
 target_include_directories(dem-unit-tests PRIVATE ${PROJECT_SOURCE_DIR}/libdem/src)

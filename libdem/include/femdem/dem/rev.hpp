@@ -37,6 +37,10 @@ class Rev {
   const Eigen::Matrix2d& contact_stress() const { return contact_stress_; }
   // Mean |resultant force| on the grains over the mean contact force magnitude, last evaluation.
   double unbalanced_force_ratio() const;
+  // Mean |resultant torque| over (mean contact force x mean radius), last evaluation.
+  double unbalanced_torque_ratio() const;
+  // Mean |f| of the touching contacts (normal spring, cohesion and tangential; no damping).
+  double mean_contact_force() const;
   double kinetic_energy() const;
   // Elastic spring energy plus the cohesion potential -f_c delta of the cemented contacts.
   double potential_energy() const;
