@@ -19,8 +19,10 @@ Eigen::Matrix4d condensed_spatial_tangent(const dem::Rev& rev) {
   //   K = kn n n^T + kt t t^T (sticking) or s mu kn t n^T (sliding)
   //       - (fn/|l|) t t^T + (ft/|l|) n t^T       (the contact frame turns with l),
   //   g = kt t (sticking) or 0 (sliding),
-  // with +df on b, -df on a, and torques -r_b t.df on b, -r_a t.df on a. Equilibrium of every
-  // grain's force and torque increments gives a sparse system M y = -B G for y = (w, theta);
+  // with +df on b, -df on a, and torques -r_b dft on b, -r_a dft on a, where dft = t.df -
+  // (fn/|l|) t.dl is the change of ft itself (t turns with l, so t.df also holds fn t.dn).
+  // Equilibrium of every grain's force and torque increments gives a sparse system
+  // M y = -B G for y = (w, theta);
   // then d sigma = -(1/S) sum (df (x) l + f (x) dl) - sigma tr G as in the affine tangent,
   // whose derivation (docs/couple.md §2) this extends.
   const dem::RevState& s = rev.state();
@@ -32,7 +34,7 @@ Eigen::Matrix4d condensed_spatial_tangent(const dem::Rev& rev) {
     std::uint32_t a, b;
     Eigen::Vector2d l, f, g;
     Eigen::Matrix2d K;
-    Eigen::Vector2d t;
+    Eigen::RowVector2d dft_dl;  // d ft / d dl: the torques -r ft need d ft, which is not t.df
   };
   std::vector<Contact> contacts;
   Eigen::Matrix2d sum_fl = Eigen::Matrix2d::Zero();
@@ -44,17 +46,18 @@ Eigen::Matrix4d condensed_spatial_tangent(const dem::Rev& rev) {
               touching.f,
               Eigen::Vector2d::Zero(),
               Eigen::Matrix2d::Zero(),
-              t};
+              Eigen::RowVector2d::Zero()};
     c.K = m.normal_stiffness * n * n.transpose() -
           (touching.fn / touching.dist) * t * t.transpose() +
           (touching.ft / touching.dist) * n * t.transpose();
     if (touching.sliding) {
-      c.K +=
-          (touching.ft >= 0.0 ? 1.0 : -1.0) * m.friction * m.normal_stiffness * t * n.transpose();
+      c.dft_dl =
+          -(touching.ft >= 0.0 ? 1.0 : -1.0) * m.friction * m.normal_stiffness * n.transpose();
     } else {
-      c.K += m.tangential_stiffness * t * t.transpose();
+      c.dft_dl = -m.tangential_stiffness * t.transpose();
       c.g = m.tangential_stiffness * t;
     }
+    c.K -= t * c.dft_dl;
     sum_fl += c.f * c.l.transpose();
     contacts.push_back(c);
   });
@@ -76,14 +79,18 @@ Eigen::Matrix4d condensed_spatial_tangent(const dem::Rev& rev) {
     Eigen::Matrix<double, 2, 4> JG;   // d(dl)/dG_kl = e_k l_l
     for (int k = 0; k < 2; ++k)
       for (int L = 0; L < 2; ++L) JG.col(tensor_index(k, L)) = -c.K.col(k) * c.l(L);
-    // Rows: force on a = -df, torque on a = -r_a t.df, force on b = +df, torque on b = -r_b t.df.
-    Eigen::Matrix<double, 6, 2> R = Eigen::Matrix<double, 6, 2>::Zero();
-    R.block<2, 2>(0, 0) = -Eigen::Matrix2d::Identity();
-    R.row(2) = -s.radius[c.a] * c.t.transpose();
-    R.block<2, 2>(3, 0) = Eigen::Matrix2d::Identity();
-    R.row(5) = -s.radius[c.b] * c.t.transpose();
-    const Eigen::Matrix<double, 6, 6> My = R * Jy;
-    const Eigen::Matrix<double, 6, 4> MG = R * JG;
+    // d ft over the same unknowns, and over G (through dl = G l).
+    const double dft_drho = c.g.norm();  // kt when sticking, 0 when sliding
+    Eigen::Matrix<double, 1, 6> dft_y;
+    dft_y << -c.dft_dl, dft_drho * s.radius[c.a], c.dft_dl, dft_drho * s.radius[c.b];
+    Eigen::Matrix<double, 1, 4> dft_G;
+    for (int k = 0; k < 2; ++k)
+      for (int L = 0; L < 2; ++L) dft_G(tensor_index(k, L)) = c.dft_dl(k) * c.l(L);
+    // Rows: force on a = -df, torque on a = -r_a dft, force on b = +df, torque on b = -r_b dft.
+    Eigen::Matrix<double, 6, 6> My;
+    Eigen::Matrix<double, 6, 4> MG;
+    My << -Jy, -s.radius[c.a] * dft_y, Jy, -s.radius[c.b] * dft_y;
+    MG << -JG, -s.radius[c.a] * dft_G, JG, -s.radius[c.b] * dft_G;
     const int base[2] = {static_cast<int>(3 * c.a), static_cast<int>(3 * c.b)};
     for (int r = 0; r < 6; ++r) {
       const int row = base[r / 3] + r % 3;

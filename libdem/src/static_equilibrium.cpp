@@ -103,25 +103,32 @@ void evaluate(const SubStepStart& start, const Eigen::Matrix2d& h, const Eigen::
     contact_sum += std::hypot(fn, ft);
     ++touching;
     if (!with_jacobian) continue;
-    // df = -K dl + g d(spin_slip), dl = dw_b - dw_a (docs/dem.md, "Static equilibrium").
+    // df = -K dl + g d(spin_slip), dl = dw_b - dw_a (docs/dem.md, "Static equilibrium"); the
+    // torques -r ft need d ft itself, which is not t.df (t.dn = t.dl / |l| carries fn).
     Eigen::Matrix2d K = m.normal_stiffness * n * n.transpose() - (fn / dist) * t * t.transpose() +
                         (ft / dist) * n * t.transpose();
-    Eigen::Vector2d g = Eigen::Vector2d::Zero();
+    Eigen::RowVector2d dft_dl;  // d ft / d dl
+    double dft_dspin = 0.0;     // d ft / d spin_slip
     if (sliding) {
-      K += (status == kSlidePositive ? 1.0 : -1.0) * m.friction * m.normal_stiffness * t *
-           n.transpose();
+      dft_dl = -(status == kSlidePositive ? 1.0 : -1.0) * m.friction * m.normal_stiffness *
+               n.transpose();
     } else {
-      K += m.tangential_stiffness * (1.0 - n.dot(l - l_start) / dist) * t * t.transpose();
-      g = m.tangential_stiffness * t;
+      dft_dl = -m.tangential_stiffness * (1.0 - n.dot(l - l_start) / dist) * t.transpose();
+      dft_dspin = m.tangential_stiffness;
     }
+    K -= t * dft_dl;  // the tangential force's own change, along t
+    const Eigen::Vector2d g = dft_dspin * t;
     Eigen::Matrix<double, 2, 6> df;  // over (w_a, theta_a, w_b, theta_b)
     df << K, g * s.radius[a], -K, g * s.radius[b];
-    Eigen::Matrix<double, 6, 2> rows = Eigen::Matrix<double, 6, 2>::Zero();
-    rows.block<2, 2>(0, 0) = -Eigen::Matrix2d::Identity();
-    rows.row(2) = -s.radius[a] * t.transpose();
-    rows.block<2, 2>(3, 0) = Eigen::Matrix2d::Identity();
-    rows.row(5) = -s.radius[b] * t.transpose();
-    const Eigen::Matrix<double, 6, 6> block = rows * df;
+    Eigen::Matrix<double, 1, 6> dft;
+    dft << -dft_dl, dft_dspin * s.radius[a], dft_dl, dft_dspin * s.radius[b];
+    Eigen::Matrix<double, 6, 6> block;
+    block.row(0) = -df.row(0);
+    block.row(1) = -df.row(1);
+    block.row(2) = -s.radius[a] * dft;
+    block.row(3) = df.row(0);
+    block.row(4) = df.row(1);
+    block.row(5) = -s.radius[b] * dft;
     const int base[2] = {static_cast<int>(3 * a), static_cast<int>(3 * b)};
     for (int r = 0; r < 6; ++r)
       for (int c = 0; c < 6; ++c)

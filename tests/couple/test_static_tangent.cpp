@@ -1,7 +1,7 @@
-// The derivative of the quasi-static REV's answer sigma(F) (dem::deform_quasi_statically), by
-// central differences at an equilibrium where no contact changes status: well defined (the same
-// for probes 100 times apart) and objective (a spin W gives W sigma - sigma W). The condensed
-// tangent is compared with it in docs/couple.md ("The static answer's tangent").
+// The condensed tangent is the consistent tangent of the quasi-static REV: at an equilibrium
+// where no contact changes status it equals central differences of the static answer sigma(F)
+// (dem::deform_quasi_statically), which are well defined (the same for probes 100 times apart)
+// and objective (a spin W gives W sigma - sigma W); so is the condensed tangent.
 #include <catch2/catch.hpp>
 
 #include "femdem/couple/rev_material.hpp"
@@ -38,7 +38,8 @@ Eigen::Vector4d flat(const Eigen::Matrix2d& m) {
   return {m(0, 0), m(0, 1), m(1, 0), m(1, 1)};
 }
 
-TEST_CASE("the static answer has a well-defined, objective derivative", "[static]") {
+TEST_CASE("the condensed tangent is the derivative of the static answer, and objective",
+          "[static]") {
   dem::RevConfig config;
   config.n_grains = 100;
   config.seed = 3;
@@ -55,15 +56,21 @@ TEST_CASE("the static answer has a well-defined, objective derivative", "[static
   const Eigen::Matrix4d wide = static_differences(rev, 1e-4, options);
   INFO("central differences, 1e-6:\n" << c << "\n1e-4:\n" << wide);
   CHECK((c - wide).norm() < 1e-6 * c.norm());
+  const Eigen::Matrix4d condensed = condensed_spatial_tangent(rev);
+  INFO("condensed:\n" << condensed);
+  CHECK((condensed - c).norm() < 1e-5 * c.norm());  // measured 3e-10
   // Spin W = e1 (x) e2 - e2 (x) e1 against shear D = e1 (x) e2 + e2 (x) e1.
-  const Eigen::Vector4d spin_response = c.col(1) - c.col(2), shear_response = c.col(1) + c.col(2);
   Eigen::Matrix2d W;
   W << 0.0, 1.0, -1.0, 0.0;
   const Eigen::Matrix2d sigma = rev.contact_stress();
   const Eigen::Vector4d objective = flat(W * sigma - sigma * W);
-  INFO("spin response " << spin_response.transpose() << ", objective " << objective.transpose()
-                        << ", shear response " << shear_response.norm());
-  CHECK((spin_response - objective).norm() < 1e-4 * shear_response.norm());  // measured 2e-5
+  for (const Eigen::Matrix4d* tangent : {&c, &condensed}) {
+    const Eigen::Vector4d spin_response = tangent->col(1) - tangent->col(2),
+                          shear_response = tangent->col(1) + tangent->col(2);
+    INFO("spin response " << spin_response.transpose() << ", objective " << objective.transpose()
+                          << ", shear response " << shear_response.norm());
+    CHECK((spin_response - objective).norm() < 1e-4 * shear_response.norm());
+  }
 }
 
 }  // namespace
