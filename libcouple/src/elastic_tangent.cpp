@@ -8,16 +8,33 @@ namespace femdem::couple {
 
 using detail::tensor_index;
 
+namespace {
+// The 2D permutation symbol e_kl, 0-based: e(0, 1) = 1 (e12), e(1, 0) = -1 (e21).
+double permutation(int k, int l) {
+  return k == l ? 0.0 : (k == 0 ? 1.0 : -1.0);
+}
+}  // namespace
+
 Eigen::Matrix4d contact_spatial_tangent(const dem::Rev& rev) {
-  // Affine motion dx = G x of every grain centre, no grain rotation, contact set and sliding
-  // states frozen. For a contact (forces on grain 2 from 1, l = x2 - x1, n = l/|l|, t = e3 x n):
+  // Affine motion dx = G x of every grain centre, the grains co-rotating with the continuum
+  // spin theta = (G21 - G12)/2 (the skew part of G), contact set and sliding states frozen.
+  // For a contact (forces on grain 2 from 1, l = x2 - x1, n = l/|l|, t = e3 x n, radii r1, r2):
   //   f = fn n + ft t, fn = kn delta - fc (cemented), dl = G l,
   //   d delta = -n.G l, dn = t (t.G l)/|l|, dt = -n (t.G l)/|l|,
-  //   d fn = -kn n.G l, d ft = -kt t.G l (sticking) or -s mu kn n.G l (sliding, s = sign ft),
+  // and the tangential slip of the contact point of 2 relative to that of 1 is libdem's
+  // (contact_loop_scalar.cpp: t.(v2 - v1 + L l) - (omega1 r1 + omega2 r2)) with both spins theta:
+  //   du_t = t.G l - theta (r1 + r2),  theta = -(1/2) e_kl G_kl (e12 = 1, e21 = -1),
+  //   d fn = -kn n.G l, d ft = -kt du_t (sticking) or -s mu kn n.G l (sliding, s = sign ft),
   // and sigma = -(1/S) sum f (x) l with dS = S tr G give d sigma_ij = c_ijkl G_kl with
-  //   c_ijkl = (1/S) sum [ kn n_i l_j n_k l_l + kt t_i l_j t_k l_l  (or s mu kn t_i l_j n_k l_l)
+  //   c_ijkl = (1/S) sum [ kn n_i l_j n_k l_l + kt t_i l_j (t_k l_l + (r1 + r2) e_kl / 2)
+  //                        (or s mu kn t_i l_j n_k l_l when sliding)
   //                        - (fn/|l|) t_i l_j t_k l_l + (ft/|l|) n_i l_j t_k l_l
   //                        - f_i delta_jk l_l ]  - sigma_ij delta_kl.
+  // A pure spin G = W (t.W l = theta |l|) then gives d sigma = W sigma - sigma W plus, from
+  // du_t = -theta delta (the contact points are the overlap delta apart), the term
+  // -(1/S) sum kt theta delta t (x) l, of relative size kt delta / (kn |l|) against a shear.
+  // Without the spins (the tangent before) the slip t.W l = theta |l| made a spin as stiff as a
+  // shear.
   const dem::RevState& s = rev.state();
   const dem::ContactMaterial& m = s.material;
   Eigen::Matrix4d c = Eigen::Matrix4d::Zero();
@@ -26,6 +43,7 @@ Eigen::Matrix4d contact_spatial_tangent(const dem::Rev& rev) {
   detail::for_each_touching_contact(rev, [&](const detail::TouchingContact& contact) {
     const Eigen::Vector2d &l = contact.l, &n = contact.n, &t = contact.t, &f = contact.f;
     const double fn = contact.fn, ft = contact.ft, dist = contact.dist;
+    const double spin_lever = 0.5 * (s.radius[contact.a] + s.radius[contact.b]);
     sum_fl += f * l.transpose();
     const double sgn = ft >= 0.0 ? 1.0 : -1.0;
     for (int i = 0; i < 2; ++i)
@@ -36,7 +54,8 @@ Eigen::Matrix4d contact_spatial_tangent(const dem::Rev& rev) {
             if (contact.sliding)
               v += sgn * m.friction * m.normal_stiffness * t(i) * l(j) * n(kk) * l(ll);
             else
-              v += m.tangential_stiffness * t(i) * l(j) * t(kk) * l(ll);
+              v += m.tangential_stiffness * t(i) * l(j) *
+                   (t(kk) * l(ll) + spin_lever * permutation(kk, ll));
             v += -(fn / dist) * t(i) * l(j) * t(kk) * l(ll) +
                  (ft / dist) * n(i) * l(j) * t(kk) * l(ll);
             if (j == kk) v -= f(i) * l(ll);

@@ -1,4 +1,5 @@
-add_executable(test_couple test_rev_material.cpp test_placement.cpp)
+add_executable(test_couple test_rev_material.cpp test_placement.cpp test_tangent_objectivity.cpp)
+target_include_directories(test_couple PRIVATE ${PROJECT_SOURCE_DIR}/libdem/src)  # contact_loop.hpp
 target_link_libraries(test_couple PRIVATE femdem::couple femdem_catch_main)
 add_test(NAME couple.rev_material COMMAND test_couple)
 set_tests_properties(couple.rev_material PROPERTIES TIMEOUT 600)

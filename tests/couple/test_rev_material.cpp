@@ -5,6 +5,7 @@
 
 #include <cmath>
 
+#include "contact_loop.hpp"  // libdem/src: the contact loop itself, for the affine stress
 #include "femdem/couple/rev_material.hpp"
 #include "femdem/dem/preparation.hpp"
 #include "femdem/fem/mesh.hpp"
@@ -40,20 +41,48 @@ double rel(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b) {
 }
 
 // The frozen-contact affine stress: grain centres follow x -> (I + G) x (reduced coordinates
-// kept, h -> (I + G) h), no grain rotation, contact set and flags frozen, tangential spring
-// loaded by -kt t.(G l). Evaluated by libdem's own force loop (evaluate_forces, dt = 0).
+// kept, h -> (I + G) h), every grain turned by the continuum spin theta = (G21 - G12)/2, contact
+// set and flags frozen. Evaluated by libdem's own contact loop, one step of dt = 1 with the
+// velocity gradient G and the spins theta, so that the tangential springs take libdem's
+// contact-point slip t.(G l) - theta (r1 + r2) at the moved geometry (no damping: the normal
+// velocity n.G l would add a dashpot force).
 Eigen::Matrix2d affine_stress(const dem::RevState& base, const Eigen::Matrix2d& G) {
-  dem::Rev probe(base);
   dem::RevState s = base;
-  for (std::size_t k = 0; k < s.pair_first.size(); ++k) {
-    const Eigen::Vector2d l = probe.branch(s.pair_first[k], s.pair_second[k]);
-    if (s.radius[s.pair_first[k]] + s.radius[s.pair_second[k]] - l.norm() <= 0.0) continue;
-    const Eigen::Vector2d n = l.normalized(), t(-n.y(), n.x());
-    s.tangential_force[k] -= s.material.tangential_stiffness * t.dot(G * l);
-  }
   s.h = (Eigen::Matrix2d::Identity() + G) * base.h;
-  dem::Rev rev(s);
-  return rev.contact_stress();
+  const double theta = 0.5 * (G(1, 0) - G(0, 1));
+  const std::vector<double> omega(s.size(), theta), zero(s.size(), 0.0);
+  const std::vector<double> no_damping(s.pair_first.size(), 0.0);
+  std::vector<double> fx(s.size(), 0.0), fy(s.size(), 0.0), tq(s.size(), 0.0);
+  const double dt = 1.0;
+  const dem::detail::ContactLoopInput in{s.sx.data(),
+                                         s.sy.data(),
+                                         zero.data(),
+                                         zero.data(),
+                                         omega.data(),
+                                         s.radius.data(),
+                                         no_damping.data(),
+                                         s.pair_first.data(),
+                                         s.pair_second.data(),
+                                         s.tangential_force.data(),
+                                         s.pair_flags.data(),
+                                         s.size(),
+                                         s.pair_first.size(),
+                                         s.h(0, 0),
+                                         s.h(0, 1),
+                                         s.h(1, 0),
+                                         s.h(1, 1),
+                                         G(0, 0) / dt,
+                                         G(0, 1) / dt,
+                                         G(1, 0) / dt,
+                                         G(1, 1) / dt,
+                                         dt,
+                                         dem::detail::ContactConstants(s.material, dt),
+                                         1.0};
+  dem::detail::ContactLoopSums sums;
+  dem::detail::contact_loop_scalar<false>(in, fx.data(), fy.data(), tq.data(), sums);
+  Eigen::Matrix2d sum_fl;
+  sum_fl << sums.s00, sums.s01, sums.s10, sums.s11;
+  return -sum_fl / std::abs(s.h.determinant());
 }
 
 dem::RevState frozen_base() {
@@ -271,6 +300,12 @@ TEST_CASE(
   fem::NewtonOptions newton;
   newton.residual_tolerance = 1e-3;
   newton.max_iterations = 30;
+  // The cycling policy of the scenes (docs/couple.md): past the peak this REV's relaxation noise
+  // is above 1e-3, and an attempt that stops decreasing at |R|/ref <= 1e-2 is accepted. Without
+  // it only the affine tangent before it turned with the spin converged here: its spurious
+  // spin stiffness (docs/couple.md §2) made it about twice as stiff in shear, which damped Newton.
+  newton.stall_iterations = 4;
+  newton.stall_accept = 1e-2;
   fem::StaticSolver solver(mesh, fem::Kinematics::large, {{"domain", material}}, newton);
   fem::Stage stage;
   stage.duration = 1.0;
@@ -728,10 +763,11 @@ TEST_CASE("condensed tangent = finite differences of the relaxed REV; stiffer af
   INFO("condensed\n" << condensed << "\naffine\n" << affine << "\nrelaxed REV (FD)\n" << relaxed);
   // Compression moduli (A_1111, A_2222) and the shear modulus (A_1212).
   // (Measured: condensed within 0.3 % of the relaxed REV on every entry; the affine tangent 16 %
-  // stiffer in compression and 2.5 times in shear.)
+  // stiffer in compression and 24 % in shear. Its 2.5 times in shear before the grains turned
+  // with the spin in it was the spurious spin stiffness, test_tangent_objectivity.cpp.)
   for (int d : {0, 3, 1}) CHECK(condensed(d, d) == Approx(relaxed(d, d)).epsilon(0.02));
   CHECK(rel(condensed, relaxed) < 0.02);
   CHECK(affine(0, 0) > 1.1 * relaxed(0, 0));
   CHECK(affine(3, 3) > 1.1 * relaxed(3, 3));
-  CHECK(affine(1, 1) > 2.0 * relaxed(1, 1));
+  CHECK(affine(1, 1) > 1.1 * relaxed(1, 1));
 }

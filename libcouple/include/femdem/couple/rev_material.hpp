@@ -124,7 +124,7 @@ PointResponse drive_rev(dem::Rev& rev, const dem::RevState& start, const Eigen::
                         const DrivePlan& plan, const RevLawOptions& options);
 
 /// The spatial tangent of the contact network under an affine motion of the grains (no
-/// relaxation, no grain rotation, contacts frozen), REV units:
+/// relaxation, the grains turning with the continuum spin, contacts frozen), REV units:
 ///   d sigma_ij = c_ijkl G_kl,  G = dF F^-1 (the increment of the displacement gradient on the
 ///   current configuration), Mat4 index (2i+j, 2k+l). See docs/couple.md for the derivation.
 Eigen::Matrix4d contact_spatial_tangent(const dem::Rev& rev);
