@@ -33,17 +33,17 @@ first=$(awk -F, 'NR > 1 && $14 == 1 { print NR; exit }' "$d/wait/history.csv")
 for v in wait quick; do head -n "$first" "$d/$v/history.csv" | cut -d, -f10 --complement > "$d/$v.head.csv"; done
 cmp -s "$d/wait.head.csv" "$d/quick.head.csv" || { echo "FAIL: the runs differ before the first increment at the floor"; exit 1; }
 
-# 3. Killed inside the 7th checkpoint write: the 6th (increment 6, at the floor) is the latest.
+# 3. Killed inside the 6th checkpoint write: the 5th (increment 5, at the floor) is the latest.
 cut -d, -f10 --complement "$d/quick/history.csv" > "$d/quick.csv"
-if FEMDEM_TEST_KILL_IN_CHECKPOINT=7 "$femdem" run --scene "$d/quick.yaml" --out "$d/killed" --quiet > /dev/null 2>&1; then
+if FEMDEM_TEST_KILL_IN_CHECKPOINT=6 "$femdem" run --scene "$d/quick.yaml" --out "$d/killed" --quiet > /dev/null 2>&1; then
   echo "FAIL: not killed"; exit 1
 fi
-grep -q '^increment = 6$' "$d/killed/checkpoints/manifest.txt" || { echo "FAIL: checkpoint 6 not the latest"; exit 1; }
-[ "$(sed -n 7p "$d/quick/history.csv" | cut -d, -f14)" = 1 ] || { echo "FAIL: increment 6 not at the floor"; exit 1; }
+grep -q '^increment = 5$' "$d/killed/checkpoints/manifest.txt" || { echo "FAIL: checkpoint 5 not the latest"; exit 1; }
+[ "$(sed -n 7p "$d/quick/history.csv" | cut -d, -f14)" = 1 ] || { echo "FAIL: increment 5 not at the floor"; exit 1; }
 cp -r "$d/killed" "$d/old"
 "$python" -c "import h5py, sys
 with h5py.File(sys.argv[1], 'r+') as f:
-    del f.attrs['last_accepted_at_floor']" "$d/old/checkpoints/000006.h5"
+    del f.attrs['last_accepted_at_floor']" "$d/old/checkpoints/000005.h5"
 for v in killed old; do
   "$femdem" run --resume "$d/$v" --quiet > /dev/null 2>&1
   cut -d, -f10 --complement "$d/$v/history.csv" > "$d/$v.csv"
