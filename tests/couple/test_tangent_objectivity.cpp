@@ -26,7 +26,7 @@ Eigen::Matrix2d unflat(const Eigen::Vector4d& v) {
   return (Eigen::Matrix2d() << v(0), v(1), v(2), v(3)).finished();
 }
 
-// The unit spin and a simple shear part of the same (Frobenius) size.
+// The unit spin W and a pure shear D of the same (Frobenius) size.
 const Eigen::Matrix2d kSpin = (Eigen::Matrix2d() << 0.0, -1.0, 1.0, 0.0).finished();
 const Eigen::Matrix2d kShear = (Eigen::Matrix2d() << 0.0, 1.0, 1.0, 0.0).finished();
 
