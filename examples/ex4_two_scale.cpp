@@ -50,13 +50,14 @@ int run(int argc, char** argv) {
   auto material = std::make_shared<couple::RevMaterial>(std::vector<dem::RevState>{rev}, law);
 
   // 3. The mesh (one 5 cm x 10 cm Q8) and a large-strain Newton solver with DEM-sized
-  //    tolerances (the REV response is noisy below ~1e-3 of the load).
+  //    tolerances (the REV response is noisy below ~1e-3 of the load; 2e-3 is reached with
+  //    the objective tangents in 9-22 iterations).
   fem::RectangleSpec spec;
   spec.width = 0.05;
   spec.height = 0.1;
   const fem::Mesh mesh = fem::make_rectangle_mesh(spec);
   fem::NewtonOptions newton;
-  newton.residual_tolerance = 2e-2;
+  newton.residual_tolerance = 2e-3;
   newton.max_iterations = 30;
   newton.line_search = false;
   fem::StaticSolver solver(mesh, fem::Kinematics::large, {{"domain", material}}, newton);
@@ -119,11 +120,12 @@ int run(int argc, char** argv) {
     //    from the state (rounded at 1e-16): measured differences 2e-13 growing to 3e-10 of
     //    sigma2 over the 4 increments (the REV amplifies the rounding); 1e-8 is 30 times that
     //    and far below any change of the law's drive, frame or units (1e-3 and more). The mean
-    //    lateral stress balances the pressure to the order of Newton's tolerance (2e-2 of the
-    //    force scale): measured up to 2.1e-2, checked at 3e-2 (was 0.1 at the worst point).
+    //    lateral stress balances the pressure to the order of Newton's tolerance (2e-3 of the
+    //    force scale): measured up to 6.5e-4, checked at 5e-3 (a wrong pressure, frame or
+    //    unit is off by 0.1 and more).
     if (!(worst_replay < 1e-8))
       ++failures, std::printf("  FAIL: Gauss-point stress differs from the stand-alone REV\n");
-    if (!(lateral_error < 3e-2)) ++failures, std::printf("  FAIL: lateral stress off sigma2\n");
+    if (!(lateral_error < 5e-3)) ++failures, std::printf("  FAIL: lateral stress off sigma2\n");
     if (r.increment == 1) first_q = q_over_s2;
     last_q = q_over_s2;
   });

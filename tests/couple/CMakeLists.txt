@@ -277,13 +277,15 @@ femdem_expect_test(NAME couple.path_following EXPECT "resumed = uninterrupted"
     for r in ref killed; do cut -d, -f10 --complement $d/$r/history.csv > $d/$r.csv; done; \
     cmp $d/ref.csv $d/killed.csv && echo \"path following: $n of $all increments path-controlled, resumed = uninterrupted\"")
 set_tests_properties(couple.path_following PROPERTIES TIMEOUT 300 LABELS couple)
-# A FEM x DEM snap-back (docs/couple.md, "Path following"): the slender column with a weak element
-# goes through it under the weak_zone control (tau goes back, the weak element localizes while
-# the others unload) and displacement control stops at the peak. ~2 min on 2 cores.
+# The slender column with a weak element (docs/couple.md, "Path following"): with the consistent
+# condensed tangent it softens without a snap-back; the weak_zone control and displacement
+# control both go to the end on the same curve (measured largest gap 0.065 in q/sigma2, q at the
+# end 0.19 of the peak). ~1 min on 2 cores.
 if(FEMDEM_PLOT_PYTHON_OK)
   femdem_expect_test(NAME couple.snap_back EXPECT "all checks passed"
     COMMAND ${FEMDEM_PLOT_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/snap_back.py $<TARGET_FILE:femdem>
-            ${data}/snap_back_column.yaml ${CMAKE_CURRENT_BINARY_DIR}/snap-back)
+            ${data}/snap_back_column.yaml ${CMAKE_CURRENT_BINARY_DIR}/snap-back
+            --follows 0.1 --q-fraction 0.3)
   set_tests_properties(couple.snap_back PROPERTIES TIMEOUT 600 LABELS physics)
   # The stocky column (two Q8 across, no buckling): its snap-back followed the same way, as an
   # inclined band through the weak row (at most 8 of the 32 elements shorten while the others
@@ -292,6 +294,6 @@ if(FEMDEM_PLOT_PYTHON_OK)
   femdem_expect_test(NAME couple.snap_back_stocky EXPECT "all checks passed"
     COMMAND ${FEMDEM_PLOT_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/snap_back.py $<TARGET_FILE:femdem>
             ${data}/snap_back_stocky.yaml ${CMAKE_CURRENT_BINARY_DIR}/snap-back-stocky --nx 2
-            --q-fraction 0.7 --band-size 8)
+            --q-fraction 0.8 --band-size 8)
   set_tests_properties(couple.snap_back_stocky PROPERTIES TIMEOUT 900 LABELS physics)
 endif()

@@ -18,6 +18,12 @@ nx = 2) and the same scene under displacement control, and checks:
 * displacement control cannot follow it (its tau only grows): the run stops with "no
   convergence" at its peak, no converged point below 0.9 of its peak q.
 
+With --follows GAP the scene is expected to soften without a snap-back instead: the
+path-controlled run ends below --q-fraction of its peak q, displacement control follows to the
+end, and the two curves are within GAP of each other (q/sigma2, at displacement control's
+increments). With the consistent condensed tangent (22 Dec 2026) the slender column does that
+(docs/couple.md, "Path following").
+
 With --plot, q/sigma2 against eps11 of both runs (docs/img/femdem-snap-back.png).
 """
 import argparse
@@ -39,6 +45,9 @@ parser.add_argument("--q-fraction", type=float, default=0.5)
 # At most this many elements shorten over the first backward increment (default: the weak ones
 # alone): the localization.
 parser.add_argument("--band-size", type=int)
+# What the scene must show: a snap-back (default), or, with --follows GAP, a softening that
+# displacement control follows to the end, both controls within GAP (in q/sigma2) of each other.
+parser.add_argument("--follows", type=float)
 parser.add_argument("--title", default="slender column with a weak element: a snap-back")
 args = parser.parse_args()
 args.out.mkdir(parents=True, exist_ok=True)
@@ -71,12 +80,16 @@ check(abs(tau[-1] - 1.0) < 1e-12, f"reaches tau = 1 (last {tau[-1]:.6g})")
 peak = int(np.argmax(q))
 after = range(peak + 1, len(tau))
 back = [k for k in after if tau[k] < tau[k - 1]]
-check(len(back) > 0, f"tau goes back after the peak ({len(back)} increments backwards)")
-low = min(after, key=lambda k: tau[k]) if back else peak
-check(tau[low] < 0.9 * tau[peak],
-      f"snap-back: tau {tau[peak]:.4f} at the peak (q/s2 {q[peak]:.3f}) back to {tau[low]:.4f}")
-check(q[low] < args.q_fraction * q[peak],
-      f"q/s2 falls to {q[low]:.3f} < {args.q_fraction} x the peak on the way back")
+if args.follows is None:
+    check(len(back) > 0, f"tau goes back after the peak ({len(back)} increments backwards)")
+    low = min(after, key=lambda k: tau[k]) if back else peak
+    check(tau[low] < 0.9 * tau[peak],
+          f"snap-back: tau {tau[peak]:.4f} at the peak (q/s2 {q[peak]:.3f}) back to {tau[low]:.4f}")
+    check(q[low] < args.q_fraction * q[peak],
+          f"q/s2 falls to {q[low]:.3f} < {args.q_fraction} x the peak on the way back")
+else:
+    check(q[-1] < args.q_fraction * q[peak],
+          f"it softens: q/s2 {q[-1]:.3f} at the end < {args.q_fraction} x the peak {q[peak]:.3f}")
 
 # The elements' axial shortening, -E_yy of the Green strain (rotation-free: the column also sways),
 # mean over their Gauss points, per increment.
@@ -122,11 +135,20 @@ log = disp.stdout + disp.stderr
 disp_eps = [float(r["eps11"]) for r in disp_history]
 disp_q = np.array([float(r["q_over_s2"]) for r in disp_history])
 disp_peak = int(np.argmax(disp_q))
-check(disp.returncode != 0 and "no convergence" in log,
-      f"displacement control stops (exit {disp.returncode}) with 'no convergence'")
-check(disp_q[-1] >= 0.9 * disp_q[disp_peak],
-      f"at its peak: the last converged point at eps11 = {disp_eps[-1]:.5f}, q/s2 "
-      f"{disp_q[-1]:.3f} against the peak's {disp_q[disp_peak]:.3f}")
+if args.follows is None:
+    check(disp.returncode != 0 and "no convergence" in log,
+          f"displacement control stops (exit {disp.returncode}) with 'no convergence'")
+    check(disp_q[-1] >= 0.9 * disp_q[disp_peak],
+          f"at its peak: the last converged point at eps11 = {disp_eps[-1]:.5f}, q/s2 "
+          f"{disp_q[-1]:.3f} against the peak's {disp_q[disp_peak]:.3f}")
+else:
+    check(disp.returncode == 0 and abs(disp_eps[-1] - eps11[-1]) < 1e-12,
+          f"displacement control follows to the end (exit {disp.returncode}, eps11 "
+          f"{disp_eps[-1]:.5f})")
+    gap = np.abs(disp_q - np.interp(disp_eps, eps11, q))
+    check(gap.max() < args.follows,
+          f"the two controls give the same curve: largest gap in q/s2 {gap.max():.4f} at eps11 = "
+          f"{disp_eps[int(np.argmax(gap))]:.5f} < {args.follows}")
 
 if args.plot:
     import matplotlib
@@ -135,7 +157,7 @@ if args.plot:
     fig, ax = plt.subplots(figsize=(6, 4))
     ax.plot(100 * eps11, q, "o-", ms=3, label="path following (weak_zone)")
     ax.plot(100 * np.array(disp_eps), disp_q, "s-", ms=3,
-            label="displacement control (stops)")
+            label="displacement control" + (" (stops)" if args.follows is None else ""))
     ax.set_xlabel("axial strain eps11 (%)")
     ax.set_ylabel("q / sigma2")
     ax.set_title(args.title)

@@ -14,7 +14,8 @@ final REV files):
             naming --resume, then resumed;
   make      the file-based co-simulation workflow (workflows/cosim, femdem-rev parts run by make)
             on the smaller scene kill_cosim.yaml next to SCENE, killed with its whole process
-            group, then `make` again; compared with that scene's in-process run;
+            group once its checkpoint reaches a seeded increment in the first half of the run,
+            then `make` again; compared with that scene's in-process run;
   servers   the same with REV servers (SERVERS=1: femdem-rev --serve keeps the states), whose
             processes outlive the kill and must end when the re-run takes over the folder.
 After every kill the outputs must be readable: complete CSV rows, an XDMF file whose every
@@ -39,6 +40,7 @@ ONLY = sys.argv[sys.argv.index("--only") + 1:] if "--only" in sys.argv else None
 FEMDEM = os.path.join(BIN, "femdem")
 ROOT = os.path.abspath(os.path.join(os.path.dirname(__file__), "..", ".."))
 failures = []
+made_references = []
 
 
 def check(condition, message):
@@ -114,6 +116,16 @@ def readable(run):
                   "femdem-checkpoint", f"{manifest}: latest checkpoint of another format")
         return int(keys["increment"])
     return None
+
+
+def checkpointed_increment(run):
+    """The increment the manifest names, or None (none yet, or caught while being replaced)."""
+    try:
+        with open(os.path.join(run, "checkpoints", "manifest.txt")) as f:
+            keys = dict(l.split(" = ", 1) for l in f.read().splitlines() if " = " in l)
+        return int(keys["increment"])
+    except (OSError, KeyError, ValueError):
+        return None
 
 
 def compare(run, reference, label, cosim=False):
@@ -228,7 +240,8 @@ def scenario_make(rng, servers=False):
     label = "servers" if servers else "make"
     scene = os.path.join(os.path.dirname(SCENE), "kill_cosim.yaml")
     reference = os.path.join(WORK, "make-reference")
-    if not os.path.exists(os.path.join(reference, "gauss.csv")):
+    if not made_references:  # once per invocation: one left by an earlier build may differ
+        made_references.append(reference)
         shutil.rmtree(reference, ignore_errors=True)
         result = run_to_end(["--scene", scene, "--out", reference])
         check(result.returncode == 0, f"{label}: the in-process run failed: {result.stderr}")
@@ -239,17 +252,17 @@ def scenario_make(rng, servers=False):
         make.append("SERVERS=1")
     subprocess.run(make[:4] + ["clean"] + make[5:], check=True)
     process = start(make, group=True)
-    # Killed a random moment after its first checkpoint (the file-based run's speed depends on
-    # process start-up far more than the in-process one's).
-    manifest = os.path.join(out, "checkpoints", "manifest.txt")
+    # Killed once its checkpoint reaches a seeded increment in the first half of the run, so
+    # that increments remain however fast the machine (a fixed delay after the first checkpoint
+    # let a run with REV servers finish first on CI).
+    final = len(csv_rows(os.path.join(reference, "history.csv"))) - 1
+    target = rng.randint(1, max(1, final // 2))
     t0 = time.time()
-    while process.poll() is None and not os.path.exists(manifest):
-        time.sleep(0.02)
-    delay = rng.uniform(0.0, 0.3)
-    try:
-        process.wait(timeout=delay)
+    while process.poll() is None and (checkpointed_increment(out) or 0) < target:
+        time.sleep(0.005)
+    if process.poll() is not None:
         check(False, f"{label}: the workflow finished before it could be killed")
-    except subprocess.TimeoutExpired:
+    else:
         # (The REV servers run in their own process group: they survive this, as they would a
         # killed batch job on other machines, and must end when the re-run takes the folder.)
         os.killpg(process.pid, signal.SIGKILL)
