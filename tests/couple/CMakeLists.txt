@@ -289,8 +289,8 @@ if(FEMDEM_PLOT_PYTHON_OK)
   set_tests_properties(couple.snap_back PROPERTIES TIMEOUT 600 LABELS physics)
   # The stocky column (two Q8 across, no buckling): its snap-back followed the same way, as an
   # inclined band through the weak row (at most 8 of the 32 elements shorten while the others
-  # unload); q falls to 0.65 of the peak on the way back (the slender one: 0.22, as it then
-  # sways). ~4 min on 2 cores.
+  # unload); q falls to 0.72 of the peak on the way back (0.65 with the old condensed tangent).
+  # ~4 min on 2 cores.
   femdem_expect_test(NAME couple.snap_back_stocky EXPECT "all checks passed"
     COMMAND ${FEMDEM_PLOT_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/snap_back.py $<TARGET_FILE:femdem>
             ${data}/snap_back_stocky.yaml ${CMAKE_CURRENT_BINARY_DIR}/snap-back-stocky --nx 2
