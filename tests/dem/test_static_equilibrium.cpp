@@ -114,7 +114,7 @@ TEST_CASE("a small elastic increment matches damped dynamics relaxed to the same
   const Eigen::Matrix2d change = quasi_static.contact_stress() - base.contact_stress();
   const Eigen::Matrix2d gap = quasi_static.contact_stress() - dynamic.contact_stress();
   INFO("stress change " << change.norm() << ", static - dynamic " << gap.norm());
-  CHECK(gap.norm() < 1e-5 * change.norm());  // measured 8e-7: the relaxation's own residual
+  CHECK(gap.norm() < 1e-5 * change.norm());  // measured 6e-7: the relaxation's own residual
 }
 
 }  // namespace
