@@ -199,7 +199,15 @@ BiaxialScene parse_biaxial_scene(const YAML::Node& root, const std::filesystem::
   if (const YAML::Node law = root["law"]) {
     c.keys(law, "law",
            {"inertial_number", "tangent", "perturbation", "relaxation", "time_step_scale",
-            "secant_tangent", "reuse"});
+            "secant_tangent", "reuse", "rev_solver", "static_tolerance"});
+    const std::string solver = c.get<std::string>(law, "law.", "rev_solver", "dynamic");
+    if (solver == "static")
+      s.law.solver = RevSolver::static_equilibrium;
+    else if (solver != "dynamic")
+      c.fail("law.rev_solver", "expected dynamic or static, got '" + solver + "'");
+    s.law.static_tolerance =
+        c.positive(law, "law.", "static_tolerance", s.law.static_tolerance);
+    if (s.law.static_tolerance > 1e-2) c.fail("law.static_tolerance", "expected <= 1e-2");
     // (0, 2]: the range of dem-run --time-step-scale; at 2 x the default dt_fraction 0.2 the
     // loading step is 0.4 sqrt(m_min / max(kn, 3 kt)), as far as the DEM studies went.
     s.time_step_scale = c.positive(law, "law.", "time_step_scale", s.time_step_scale);

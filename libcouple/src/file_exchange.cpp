@@ -72,6 +72,8 @@ void write_law(h5::Writer& w, const RevLawOptions& law) {
   w.attribute("perturbation", law.perturbation);
   w.attribute("max_increment", law.max_increment);
   w.attribute("loading_time_step", law.loading_time_step);
+  w.attribute("rev_solver", static_cast<double>(static_cast<int>(law.solver)));
+  w.attribute("static_tolerance", law.static_tolerance);
   w.doubles("frame", flat(law.frame), 4, 0);
 }
 
@@ -103,6 +105,11 @@ RevLawOptions read_law(const h5::Reader& r) {
   // Absent in a request of an older femdem: 0, each state's own time step (what it meant then).
   if (r.has_attribute("loading_time_step"))
     law.loading_time_step = bounded(r, "loading_time_step", 0.0, 1e300);
+  // Absent in a request of an older femdem: the dynamic drive (the only solver then).
+  if (r.has_attribute("rev_solver")) {
+    law.solver = static_cast<RevSolver>(static_cast<int>(bounded(r, "rev_solver", 0, 1, true)));
+    law.static_tolerance = bounded(r, "static_tolerance", 1e-300, 1.0);
+  }
   const std::vector<double> q = r.doubles("frame", 4, 0);
   law.frame << q[0], q[1], q[2], q[3];
   // F_rev = Q F Q^T must be a rotation of F: a non-finite or non-orthogonal Q would hand the REV

@@ -1,4 +1,5 @@
 #include "femdem/couple/rev_material.hpp"
+#include "femdem/dem/static_equilibrium.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -74,6 +75,16 @@ PointResponse drive_rev(dem::Rev& rev, const dem::RevState& start, const Eigen::
 
 PointResponse drive_rev(dem::Rev& rev, const dem::RevState& start, const Eigen::Matrix2d& F_target,
                         const DrivePlan& plan, const RevLawOptions& options) {
+  if (options.solver == RevSolver::static_equilibrium) {
+    rev.set_state(start);
+    dem::StaticOptions equilibrium;
+    equilibrium.unbalanced_tolerance = options.static_tolerance;
+    const dem::StaticReport report = dem::deform_quasi_statically(rev, F_target, equilibrium);
+    PointResponse r;
+    r.sigma = rev.contact_stress();
+    r.drive_steps = report.crossing_steps;  // the only time steps: instabilities crossed
+    return r;
+  }
   const double time_step = loading_time_step(start, options);
   if (time_step != start.time_step) {
     // Only the first drive from a prepared REV takes this copy: the trial state keeps the

@@ -43,7 +43,8 @@ struct Evaluation {
   std::size_t violations = 0;        // contacts whose held status differs from `natural`
   std::uint64_t broken_sliding = 0, broken_opening = 0;
   double mean_contact_force = 0.0;
-  std::vector<Eigen::Triplet<double>> jacobian;  // d residual / d y (when asked for)
+  Eigen::Matrix2d force_branch_sum = Eigen::Matrix2d::Zero();  // sum f (x) l: -area x stress
+  std::vector<Eigen::Triplet<double>> jacobian;                 // d residual / d y (if asked)
 };
 
 // Forces at the iterate y. With `held`, every contact keeps that status (the smooth problem of
@@ -59,6 +60,7 @@ void evaluate(const SubStepStart& start, const Eigen::Matrix2d& h, const Eigen::
   out.natural.assign(pairs, kOpen);
   out.violations = 0;
   out.broken_sliding = out.broken_opening = 0;
+  out.force_branch_sum.setZero();
   out.jacobian.clear();
   double contact_sum = 0.0;
   std::size_t touching = 0;
@@ -96,6 +98,7 @@ void evaluate(const SubStepStart& start, const Eigen::Matrix2d& h, const Eigen::
     out.flags[k] = static_cast<std::uint8_t>(kTouching | (cemented ? kCemented : 0) |
                                              (sliding ? kSliding : 0));
     const Eigen::Vector2d f = fn * n + ft * t;
+    out.force_branch_sum += f * l.transpose();
     out.residual.segment<2>(3 * b) += f;
     out.residual.segment<2>(3 * a) -= f;
     out.residual(3 * a + 2) -= s.radius[a] * ft;
@@ -227,7 +230,8 @@ double wrapped(double s) {
 
 // Put the equilibrium found into the state: positions, contact history, no motion.
 void commit(RevState& s, const SubStepStart& start, const Eigen::Matrix2d& h,
-            const Eigen::VectorXd& y, const Evaluation& e) {
+            const Eigen::VectorXd& y, const Evaluation& e,
+            const Eigen::Matrix2d& start_force_branch_sum) {
   const Eigen::Matrix2d h_inverse = h.inverse();
   RevState next = start.state;
   next.h = h;
@@ -244,6 +248,12 @@ void commit(RevState& s, const SubStepStart& start, const Eigen::Matrix2d& h,
   next.pair_flags = e.flags;
   next.broken_by_sliding += e.broken_sliding;
   next.broken_by_opening += e.broken_opening;
+  // Work on the cell over the sub-step, trapezoidal in the stress as the time stepping's:
+  // area sigma = -sum f (x) l at both ends, L dt = (h - h_start) h_mid^-1. (The ledger's other
+  // terms, dissipation and breakage, are not advanced by a static solve.)
+  const Eigen::Matrix2d L_dt = (h - start.state.h) * (0.5 * (h + start.state.h)).inverse();
+  next.energy.work_on_cell -=
+      0.5 * (start_force_branch_sum + e.force_branch_sum).cwiseProduct(L_dt).sum();
   s = std::move(next);
 }
 
@@ -267,9 +277,10 @@ class QuasiStaticPath {
     for (int pass = 0; pass < 4; ++pass) {
       const SubStepStart start(state_);
       Eigen::VectorXd y = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(3 * state_.size()));
-      Evaluation e;
+      Evaluation at_start, e;
+      evaluate(start, state_.h, y, nullptr, false, at_start);
       if (!newton(start, h, options_, y, e, report_.newton_iterations)) return false;
-      commit(state_, start, h, y, e);
+      commit(state_, start, h, y, e, at_start.force_branch_sum);
       if (!detail::neighbour_list_stale(state_, max_radius_)) return true;
       // The grains moved far enough that a pair outside the list may touch: rebuild and solve
       // again at the same cell from the state just found.
@@ -305,6 +316,8 @@ class QuasiStaticPath {
   void cross(const Eigen::Matrix2d& F_a, const Eigen::Matrix2d& F_b) {
     ++report_.crossings;
     Rev dynamic(state_);
+    const Eigen::Matrix2d h_start = state_.h;
+    const Eigen::Matrix2d area_stress_start = dynamic.cell_area() * dynamic.contact_stress();
     constexpr double kCrossingSteps = 200;  // strain per step: a sub-step / 200
     if (F_a != F_b) {
       dynamic.deform_to(F_b, kCrossingSteps * state_.time_step);
@@ -328,6 +341,14 @@ class QuasiStaticPath {
         throw DemError(msg.str());
       }
       dynamic.set_state(state_);
+    }
+    if (!state_.track_energy) {
+      // Without the ledger the dynamics did not count the work on the cell: the trapezoid of
+      // the sub-step, as for a static one.
+      const Rev end(state_);
+      const Eigen::Matrix2d L_dt = (h - h_start) * (0.5 * (h + h_start)).inverse();
+      state_.energy.work_on_cell +=
+          0.5 * (area_stress_start + end.cell_area() * end.contact_stress()).cwiseProduct(L_dt).sum();
     }
     ++report_.substeps;
   }

@@ -19,6 +19,9 @@ femdem_expect_test(NAME couple.femdem_bad_scene EXIT 1 EXPECT "bad_key.yaml"
 femdem_expect_test(NAME couple.femdem_bad_scene_message EXIT 1
   EXPECT "bad_key.yaml: key 'geometry.depth': unknown key"
   COMMAND $<TARGET_FILE:femdem> run --scene ${data}/bad_key.yaml --out couple-bad)
+femdem_expect_test(NAME couple.femdem_bad_rev_solver EXIT 1
+  EXPECT "bad_rev_solver.yaml: key 'law.rev_solver': expected dynamic or static, got 'quasistatic'"
+  COMMAND $<TARGET_FILE:femdem> run --scene ${data}/bad_rev_solver.yaml --out couple-bad)
 femdem_expect_test(NAME couple.femdem_tiny_run EXPECT "increments=[1-9]"
   COMMAND $<TARGET_FILE:femdem> run --scene ${data}/tiny.yaml --out couple-tiny --overwrite)
 set_tests_properties(couple.femdem_tiny_run PROPERTIES TIMEOUT 300)
@@ -282,6 +285,12 @@ set_tests_properties(couple.path_following PROPERTIES TIMEOUT 300 LABELS couple)
 # control both go to the end on the same curve (measured largest gap 0.065 in q/sigma2, q at the
 # end 0.19 of the peak). ~1 min on 2 cores.
 if(FEMDEM_PLOT_PYTHON_OK)
+  # REVs in static equilibrium (law.rev_solver: static): full Newton with the condensed tangent
+  # converges to 1e-6 in at most 6 iterations per increment, the works balance over the run.
+  femdem_expect_test(NAME couple.static_rev EXPECT "static REVs: all checks passed"
+    COMMAND ${FEMDEM_PLOT_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/static_rev.py $<TARGET_FILE:femdem>
+            ${data}/tiny_static.yaml ${CMAKE_CURRENT_BINARY_DIR}/static-rev)
+  set_tests_properties(couple.static_rev PROPERTIES TIMEOUT 300 LABELS couple)
   femdem_expect_test(NAME couple.snap_back EXPECT "all checks passed"
     COMMAND ${FEMDEM_PLOT_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/snap_back.py $<TARGET_FILE:femdem>
             ${data}/snap_back_column.yaml ${CMAKE_CURRENT_BINARY_DIR}/snap-back

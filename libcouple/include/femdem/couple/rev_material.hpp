@@ -29,6 +29,11 @@ namespace femdem::couple {
 class ThreadPool;
 
 enum class TangentKind { elastic, perturbation, condensed };
+
+/// How an REV answers a trial F: driven dynamically at the inertial number and relaxed (the
+/// relaxation options below), or in static equilibrium (dem::deform_quasi_statically, docs/dem.md
+/// "Static equilibrium": no rate, no relaxation cap; the options of the dynamic drive unused).
+enum class RevSolver { dynamic, static_equilibrium };
 TangentKind tangent_kind_from_string(const std::string& name);  // throws std::invalid_argument
 std::string to_string(TangentKind kind);
 
@@ -44,6 +49,8 @@ struct RevLawOptions {
   double relax_per_deform_step = 0.0;
   TangentKind tangent =
       TangentKind::condensed;  /// the default: fewest Newton iterations (docs/couple.md)
+  RevSolver solver = RevSolver::dynamic;
+  double static_tolerance = 1e-6;  ///< static solver: unbalanced force and torque ratios
   double perturbation = 1e-4;  ///< |dF| of the finite-difference tangent
   int threads = 0;             ///< 0: hardware_concurrency
   /// Largest |F_trial - F_n| component accepted (beyond: EvaluationFailure, the solver cuts the
