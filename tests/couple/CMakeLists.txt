@@ -160,6 +160,13 @@ femdem_expect_test(NAME couple.cosim_condensed_files_equal_in_process EXPECT "ag
           SCENE=${data}/tiny_condensed.yaml OUT=${CMAKE_CURRENT_BINARY_DIR}/cosim-condensed PARTS=2
           JOBS=1 REV_THREADS=2)
 set_tests_properties(couple.cosim_condensed_files_equal_in_process PROPERTIES TIMEOUT 600)
+# REVs in static equilibrium through request/response files: the solver's choice travels in the
+# requests, and the parts give the in-process numbers exactly.
+femdem_expect_test(NAME couple.cosim_static_files_equal_in_process EXPECT "agree exactly"
+  COMMAND make -s -C ${PROJECT_SOURCE_DIR}/workflows/cosim clean check BUILD=${PROJECT_BINARY_DIR}
+          SCENE=${data}/tiny_static.yaml OUT=${CMAKE_CURRENT_BINARY_DIR}/cosim-static PARTS=2
+          JOBS=2)
+set_tests_properties(couple.cosim_static_files_equal_in_process PROPERTIES TIMEOUT 600)
 # The same with distinct REVs (rev.seeds): each point's initial REV must follow it to its part.
 femdem_expect_test(NAME couple.cosim_seeds_files_equal_in_process EXPECT "agree exactly"
   COMMAND make -s -C ${PROJECT_SOURCE_DIR}/workflows/cosim clean check BUILD=${PROJECT_BINARY_DIR}
