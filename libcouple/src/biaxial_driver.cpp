@@ -275,11 +275,15 @@ BiaxialSummary run_biaxial(const BiaxialScene& scene, const std::filesystem::pat
   // accepted_at_floor (last column): 1 where the cycling policy accepted the increment at the
   // noise floor (newton.stall_accept). A run resumed from a history.csv written before the column
   // existed keeps that file's columns.
-  bool floor_column = true;
+  // residual_ratio, max_residual (after it): the accepted iterate's |R| / reference and its
+  // largest residual component (N per m of thickness); absent from older files likewise.
+  bool floor_column = true, residual_columns = true;
   bool count_columns = true;  // timing.csv's evaluations, dem_steps
   if (placement.write_outputs && resume) {
-    floor_column = reopen_csv(history, out_dir / "history.csv", resume->solver.increments)
-                       .find(",accepted_at_floor") != std::string::npos;
+    const std::string header =
+        reopen_csv(history, out_dir / "history.csv", resume->solver.increments);
+    floor_column = header.find(",accepted_at_floor") != std::string::npos;
+    residual_columns = header.find(",residual_ratio") != std::string::npos;
     reopen_csv(gauss, out_dir / "gauss.csv", resume->solver.increments);
     if (std::filesystem::exists(out_dir / "timing.csv")) {
       // A timing.csv written before the evaluations / dem_steps columns keeps its columns.
@@ -293,7 +297,8 @@ BiaxialSummary run_biaxial(const BiaxialScene& scene, const std::filesystem::pat
     std::filesystem::remove_all(out_dir / "checkpoints");
     create_csv(history, out_dir / "history.csv",
                "increment,time,eps11,q_over_s2,sigma1_over_s2,sigma1,epsv,newton_iterations,cuts,"
-               "wall_s,work_macro,work_rev,hill_mandel_error,accepted_at_floor\n");
+               "wall_s,work_macro,work_rev,hill_mandel_error,accepted_at_floor,residual_ratio,"
+               "max_residual\n");
     create_csv(
         gauss, out_dir / "gauss.csv",
         "increment,eps11,element,point,x,y,sigma11,sigma22,sigma12,s1,s2,cemented_fraction\n");
@@ -322,7 +327,8 @@ BiaxialSummary run_biaxial(const BiaxialScene& scene, const std::filesystem::pat
   std::vector<double> last_work = solver.output("work_density");
   double work_macro_total = 0.0, work_rev_total = 0.0;
   auto record = [&](int increment, double time, int iterations, int cuts,
-                    bool path_controlled = false, bool accepted_at_floor = false) {
+                    bool path_controlled = false, bool accepted_at_floor = false,
+                    const fem::IterationReport* accepted = nullptr) {
     const Eigen::VectorXd& u = solver.displacement();
     const double eps11 = -solver.mean_displacement("top").y() / scene.height;
     const double top_width = scene.width + u(2 * tr[0]) - u(2 * tl[0]);
@@ -367,8 +373,15 @@ BiaxialSummary run_biaxial(const BiaxialScene& scene, const std::filesystem::pat
                                      "%d,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%d,%d,%.3f,%.9g,%.9g,%.6g",
                                      increment, time, eps11, q, sigma1 / scene.sigma2, sigma1, epsv,
                                      iterations, cuts, w, work_macro, work_rev, hill_mandel_error);
-    std::snprintf(line + length, sizeof line - length, "%s\n",
-                  floor_column ? (accepted_at_floor ? ",1" : ",0") : "");
+    int tail = length + std::snprintf(line + length, sizeof line - length, "%s",
+                                      floor_column ? (accepted_at_floor ? ",1" : ",0") : "");
+    if (residual_columns)
+      tail += std::snprintf(line + tail, sizeof line - tail, ",%.6g,%.6g",
+                            accepted ? accepted->residual_norm /
+                                           std::max(accepted->reference_force, 1e-300)
+                                     : 0.0,
+                            accepted ? accepted->max_residual : 0.0);
+    std::snprintf(line + tail, sizeof line - tail, "\n");
     if (history.is_open()) history.append(line);  // one write per row
     const auto& Fs = solver.deformation_gradients();
     const auto& Ps = solver.stresses();
@@ -472,7 +485,8 @@ BiaxialSummary run_biaxial(const BiaxialScene& scene, const std::filesystem::pat
   try {
     solver.run_stage(stage, [&](const fem::IncrementReport& r) {
       const double io_start = wall();
-      record(r.increment, r.time, r.iterations, r.cuts, r.path_controlled, r.accepted_at_floor);
+      record(r.increment, r.time, r.iterations, r.cuts, r.path_controlled, r.accepted_at_floor,
+             r.history.empty() ? nullptr : &r.history.back());
       if (fields) fields->write_increment(solver, r, true);
       // The row goes out before the checkpoint (a checkpointed increment always has its row);
       // the checkpoint's time is counted in the next row's io.

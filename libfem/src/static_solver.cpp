@@ -770,6 +770,7 @@ struct StaticSolver::Impl {
         IterationReport ir;
         ir.iteration = it;
         ir.residual_norm = R.norm();
+        ir.max_residual = R.size() ? R.cwiseAbs().maxCoeff() : 0.0;
         ir.reference_force = std::max(fint.norm(), fext.norm());
         ir.assembly_seconds = assembly_time;
         const bool residual_ok =

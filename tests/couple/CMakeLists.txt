@@ -254,22 +254,22 @@ if(FEMDEM_PLOT_PYTHON_OK)
   set_tests_properties(couple.secant_tangent PROPERTIES TIMEOUT 300 LABELS restart)
 endif()
 
-# A run whose history.csv predates the accepted_at_floor column and whose timing.csv predates
-# the evaluations / dem_steps columns (simulated: killed inside its 2nd checkpoint write, the
-# columns cut off) resumes with those files' 13 and 8 columns, and its history rows are the
-# uninterrupted run's without the column (all but wall_s).
+# A run whose history.csv predates the accepted_at_floor and residual columns and whose
+# timing.csv predates the evaluations / dem_steps columns (simulated: killed inside its 2nd
+# checkpoint write, the columns cut off) resumes with those files' 13 and 8 columns, and its
+# history rows are the uninterrupted run's without those columns (all but wall_s).
 femdem_expect_test(NAME couple.resume_keeps_history_columns EXPECT "resumed with the older columns"
   COMMAND sh -c "set -u; d=${CMAKE_CURRENT_BINARY_DIR}/history-columns; rm -rf $d; mkdir -p $d; \
     $<TARGET_FILE:femdem> run --scene ${data}/tiny.yaml --out $d/ref --quiet > /dev/null || exit 1; \
     FEMDEM_TEST_KILL_IN_CHECKPOINT=2 $<TARGET_FILE:femdem> run --scene ${data}/tiny.yaml --out $d/old --quiet > /dev/null 2>&1 && { echo 'FAIL: not killed'; exit 1; }; \
-    cut -d, -f14 --complement $d/old/history.csv > $d/h.csv && mv $d/h.csv $d/old/history.csv; \
+    cut -d, -f1-13 $d/old/history.csv > $d/h.csv && mv $d/h.csv $d/old/history.csv; \
     cut -d, -f1-8 $d/old/timing.csv > $d/t.csv && mv $d/t.csv $d/old/timing.csv; \
     $<TARGET_FILE:femdem> run --resume $d/old --quiet > /dev/null 2>&1 || exit 1; \
     [ \"$(awk -F, '{print NF}' $d/old/history.csv | sort -u)\" = 13 ] || { echo 'FAIL: mixed columns'; exit 1; }; \
     [ \"$(awk -F, '{print NF}' $d/old/timing.csv | sort -u)\" = 8 ] || { echo 'FAIL: mixed timing columns'; exit 1; }; \
     [ \"$(awk -F, '{print NF}' $d/ref/timing.csv | sort -u)\" = 10 ] || { echo 'FAIL: no count columns'; exit 1; }; \
     [ $(wc -l < $d/old/history.csv) = 4 ] || { echo 'FAIL: rows'; exit 1; }; \
-    cut -d, -f10,14 --complement $d/ref/history.csv > $d/a.csv; cut -d, -f10 --complement $d/old/history.csv > $d/b.csv; \
+    cut -d, -f10,14- --complement $d/ref/history.csv > $d/a.csv; cut -d, -f10 --complement $d/old/history.csv > $d/b.csv; \
     cmp $d/a.csv $d/b.csv && echo 'resumed with the older columns'")
 set_tests_properties(couple.resume_keeps_history_columns PROPERTIES TIMEOUT 120 LABELS restart)
 

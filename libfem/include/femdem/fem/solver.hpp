@@ -95,6 +95,7 @@ struct IterationReport {
   int iteration = 0;
   double residual_norm = 0.0;
   double reference_force = 0.0;
+  double max_residual = 0.0;  ///< largest |component| of the free residual (a nodal force)
   double energy_norm = 0.0;
   double step = 1.0;
   /// Anderson acceleration changed this iteration's correction (NewtonOptions::anderson_depth).
