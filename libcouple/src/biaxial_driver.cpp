@@ -376,11 +376,10 @@ BiaxialSummary run_biaxial(const BiaxialScene& scene, const std::filesystem::pat
     int tail = length + std::snprintf(line + length, sizeof line - length, "%s",
                                       floor_column ? (accepted_at_floor ? ",1" : ",0") : "");
     if (residual_columns)
-      tail += std::snprintf(line + tail, sizeof line - tail, ",%.6g,%.6g",
-                            accepted ? accepted->residual_norm /
-                                           std::max(accepted->reference_force, 1e-300)
-                                     : 0.0,
-                            accepted ? accepted->max_residual : 0.0);
+      tail += std::snprintf(
+          line + tail, sizeof line - tail, ",%.6g,%.6g",
+          accepted ? accepted->residual_norm / std::max(accepted->reference_force, 1e-300) : 0.0,
+          accepted ? accepted->max_residual : 0.0);
     std::snprintf(line + tail, sizeof line - tail, "\n");
     if (history.is_open()) history.append(line);  // one write per row
     const auto& Fs = solver.deformation_gradients();

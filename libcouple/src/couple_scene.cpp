@@ -205,9 +205,15 @@ BiaxialScene parse_biaxial_scene(const YAML::Node& root, const std::filesystem::
       s.law.solver = RevSolver::static_equilibrium;
     else if (solver != "dynamic")
       c.fail("law.rev_solver", "expected dynamic or static, got '" + solver + "'");
-    s.law.static_tolerance =
-        c.positive(law, "law.", "static_tolerance", s.law.static_tolerance);
+    s.law.static_tolerance = c.positive(law, "law.", "static_tolerance", s.law.static_tolerance);
     if (s.law.static_tolerance > 1e-2) c.fail("law.static_tolerance", "expected <= 1e-2");
+    // A static REV has no drive: the dynamic drive's keys would be silently unused.
+    if (s.law.solver == RevSolver::static_equilibrium)
+      for (const char* key : {"inertial_number", "relaxation", "time_step_scale"})
+        if (law[key])
+          c.fail(std::string("law.") + key, "not used with law.rev_solver: static (remove it)");
+    if (s.law.solver == RevSolver::dynamic && law["static_tolerance"])
+      c.fail("law.static_tolerance", "used only with law.rev_solver: static");
     // (0, 2]: the range of dem-run --time-step-scale; at 2 x the default dt_fraction 0.2 the
     // loading step is 0.4 sqrt(m_min / max(kn, 3 kt)), as far as the DEM studies went.
     s.time_step_scale = c.positive(law, "law.", "time_step_scale", s.time_step_scale);

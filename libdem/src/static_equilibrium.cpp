@@ -44,7 +44,7 @@ struct Evaluation {
   std::uint64_t broken_sliding = 0, broken_opening = 0;
   double mean_contact_force = 0.0;
   Eigen::Matrix2d force_branch_sum = Eigen::Matrix2d::Zero();  // sum f (x) l: -area x stress
-  std::vector<Eigen::Triplet<double>> jacobian;                 // d residual / d y (if asked)
+  std::vector<Eigen::Triplet<double>> jacobian;                // d residual / d y (if asked)
 };
 
 // Forces at the iterate y. With `held`, every contact keeps that status (the smooth problem of
@@ -348,7 +348,8 @@ class QuasiStaticPath {
       const Rev end(state_);
       const Eigen::Matrix2d L_dt = (h - h_start) * (0.5 * (h + h_start)).inverse();
       state_.energy.work_on_cell +=
-          0.5 * (area_stress_start + end.cell_area() * end.contact_stress()).cwiseProduct(L_dt).sum();
+          0.5 *
+          (area_stress_start + end.cell_area() * end.contact_stress()).cwiseProduct(L_dt).sum();
     }
     ++report_.substeps;
   }

@@ -22,6 +22,9 @@ femdem_expect_test(NAME couple.femdem_bad_scene_message EXIT 1
 femdem_expect_test(NAME couple.femdem_bad_rev_solver EXIT 1
   EXPECT "bad_rev_solver.yaml: key 'law.rev_solver': expected dynamic or static, got 'quasistatic'"
   COMMAND $<TARGET_FILE:femdem> run --scene ${data}/bad_rev_solver.yaml --out couple-bad)
+femdem_expect_test(NAME couple.femdem_static_unused_key EXIT 1
+  EXPECT "static_unused_key.yaml: key 'law.inertial_number': not used with law.rev_solver: static"
+  COMMAND $<TARGET_FILE:femdem> run --scene ${data}/static_unused_key.yaml --out couple-bad)
 femdem_expect_test(NAME couple.femdem_tiny_run EXPECT "increments=[1-9]"
   COMMAND $<TARGET_FILE:femdem> run --scene ${data}/tiny.yaml --out couple-tiny --overwrite)
 set_tests_properties(couple.femdem_tiny_run PROPERTIES TIMEOUT 300)
