@@ -51,8 +51,8 @@ struct RevLawOptions {
       TangentKind::condensed;  /// the default: fewest Newton iterations (docs/couple.md)
   RevSolver solver = RevSolver::dynamic;
   double static_tolerance = 1e-6;  ///< static solver: unbalanced force and torque ratios
-  double perturbation = 1e-4;  ///< |dF| of the finite-difference tangent
-  int threads = 0;             ///< 0: hardware_concurrency
+  double perturbation = 1e-4;      ///< |dF| of the finite-difference tangent
+  int threads = 0;                 ///< 0: hardware_concurrency
   /// Largest |F_trial - F_n| component accepted (beyond: EvaluationFailure, the solver cuts the
   /// step) — guards against a wild Newton iterate driving the REV for a very long time.
   double max_increment = 0.05;
